@@ -1,0 +1,118 @@
+// The vision pipeline: colour edges -> closed regions -> target under the laser spot ->
+// principal axes -> metric size. Two backends share this interface.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+
+#include "cvs/camera.hpp"
+#include "cvs/image.hpp"
+#include "cvs/measurement.hpp"
+#include "cvs/status.hpp"
+#include "cvs/vision_config.hpp"
+
+namespace cvs {
+
+/// An optional aim point [px]: where the seed is when no laser spot is seen.
+struct AimPoint {
+  float x;
+  float y;
+};
+
+/// One interface for both backends. measure() is noexcept, allocates nothing and reports
+/// failures in Measurement::reason.
+class VisionEngine {
+ public:
+  virtual ~VisionEngine() = default;
+  /// Measure the target in one frame. `distance_m` is the distance from the camera to the
+  /// target's silhouette plane along the optical axis (the ultrasound reading).
+  virtual Measurement measure(const ImageView& frame, float distance_m, const AimPoint* aim) noexcept = 0;
+  /// Write the last target region into `out` (1 inside, 0 outside; `width` x `height` bytes
+  /// with row stride `stride`). Returns false when the last frame found nothing.
+  virtual bool target_mask(std::uint8_t* out, int width, int height, std::ptrdiff_t stride) const noexcept = 0;
+  virtual const char* backend_name() const noexcept = 0;
+};
+
+/// Geometry shared by the backends: pixel extents -> metres through the pinhole model.
+/// `ux, uy` is the unit direction of the extent in the image.
+float extent_to_metres(const CameraModel& cam, float extent_px, float ux, float uy, float distance_m) noexcept;
+
+/// Laser spot detection shared by both backends (a seed is not a segmentation result).
+struct LaserSpot {
+  bool found;
+  float x;
+  float y;
+  int pixels;
+};
+LaserSpot find_laser_spot(const ImageView& frame, const VisionConfig& cfg, float around_x, float around_y) noexcept;
+
+// ---------------------------------------------------------------------------------------------
+// Portable backend: fused row kernels over bit-packed maps and run-length regions. No OpenCV,
+// no heap: all working memory comes from one arena handed to init().
+// ---------------------------------------------------------------------------------------------
+class PortableVision final : public VisionEngine {
+ public:
+  /// Bytes of arena needed for frames up to max_width x max_height with at most max_runs runs.
+  static std::size_t required_bytes(int max_width, int max_height, int max_runs) noexcept;
+  /// A run capacity that suits most scenes: 8 runs per row on average, at least 4096.
+  static int default_max_runs(int max_width, int max_height) noexcept;
+
+  PortableVision() = default;
+  PortableVision(const PortableVision&) = delete;
+  PortableVision& operator=(const PortableVision&) = delete;
+
+  /// Set up: validate the camera and configuration and carve the workspace out of `arena`.
+  Status init(const CameraModel& cam, const VisionConfig& cfg, int max_width, int max_height, int max_runs,
+              void* arena, std::size_t arena_bytes) noexcept;
+  Measurement measure(const ImageView& frame, float distance_m, const AimPoint* aim) noexcept override;
+  bool target_mask(std::uint8_t* out, int width, int height, std::ptrdiff_t stride) const noexcept override;
+  const char* backend_name() const noexcept override { return "portable"; }
+
+  int max_width() const noexcept { return max_w_; }
+  int max_height() const noexcept { return max_h_; }
+  const CameraModel& camera() const noexcept { return cam_; }
+  const VisionConfig& config() const noexcept { return cfg_; }
+
+  struct Run {
+    std::int16_t x0;  ///< first pixel
+    std::int16_t x1;  ///< last pixel (inclusive)
+    std::int16_t y;
+    std::int16_t pad;
+    std::int32_t parent;  ///< union-find link
+  };
+
+ private:
+  // stages (portable/*.cpp)
+  float estimate_threshold(const ImageView& f) noexcept;
+  void edge_map(const ImageView& f, float threshold) noexcept;
+  bool label_background(int w, int h) noexcept;   // non-edge runs touching the border
+  bool label_foreground(int w, int h) noexcept;   // runs of the opened foreground
+  std::int32_t pick_target(int w, int h, float sx, float sy) noexcept;
+  void measure_target(std::int32_t root, int w, int h, float distance_m, Measurement& m) noexcept;
+
+  CameraModel cam_{};
+  VisionConfig cfg_{};
+  bool ready_ = false;
+  int max_w_ = 0, max_h_ = 0, max_runs_ = 0;
+  int words_ = 0;                  // 64-bit words per bitmap row for max_w_
+  int cur_w_ = 0, cur_h_ = 0, cur_words_ = 0;
+  std::uint64_t* edges_ = nullptr;    // raw edge bits
+  std::uint64_t* work_a_ = nullptr;   // closed edges, then foreground
+  std::uint64_t* work_b_ = nullptr;   // morphology scratch
+  Run* runs_ = nullptr;
+  std::int32_t* row_start_ = nullptr; // first run of each row (+1 sentinel)
+  std::int32_t n_runs_ = 0;
+  std::int32_t target_root_ = -1;
+  std::uint8_t* rowbuf_ = nullptr;    // 3 gathered rows for strided frames
+  std::int32_t* grad_ = nullptr;      // one row of per-byte squared gradients
+  std::uint32_t* hist_ = nullptr;     // threshold histogram
+};
+
+#if defined(CVS_HAVE_OPENCV)
+/// OpenCV backend (host builds): the same pipeline on cv::Sobel, cv::morphologyEx,
+/// cv::floodFill and cv::connectedComponentsWithStats. Buffers are cv::Mat members,
+/// allocated on the first frame of a size and reused.
+class OpenCvVision;
+VisionEngine* make_opencv_vision(const CameraModel& cam, const VisionConfig& cfg) noexcept;
+#endif
+
+}  // namespace cvs

@@ -1,0 +1,40 @@
+// Tunable parameters of the vision pipeline (defaults mirror python/cvs_embedded/data/defaults.toml).
+#pragma once
+#include <cstdint>
+
+#include "cvs/status.hpp"
+
+namespace cvs {
+
+struct VisionConfig {
+  // --- colour edge map (vector Sobel gradient over B, G, R) -------------------------------
+  /// Lower bound of the edge threshold on the colour gradient magnitude
+  /// sqrt(sum_c gx_c^2 + gy_c^2) with 3x3 Sobel kernels (a step of 10 grey levels in one
+  /// channel gives 40).
+  float edge_threshold_min = 48.0f;
+  /// The threshold is max(edge_threshold_min, edge_noise_factor * median gradient), the median
+  /// estimated on a sparse grid: it rises with sensor noise and background texture.
+  float edge_noise_factor = 3.0f;
+  // --- regions -------------------------------------------------------------------------------
+  int close_radius_px = 1;  ///< closing of the edge map: bridges gaps of up to 2r pixels
+  int open_radius_px = 2;   ///< opening of the filled regions: removes lines thinner than 2r+1
+  int min_region_px = 24;   ///< smallest target region [pixels]
+  float max_region_fraction = 0.85f;  ///< a region covering more of the frame is rejected
+  /// When the seed falls outside every region, take the nearest one within this radius,
+  /// as a fraction of the image diagonal.
+  float seed_search_radius = 0.06f;
+  // --- laser spot ------------------------------------------------------------------------------
+  bool laser_enabled = true;
+  std::uint8_t laser_min_red = 150;    ///< R of a spot pixel at least this
+  std::uint8_t laser_min_excess = 70;  ///< R - max(G, B) of a spot pixel at least this
+  int laser_max_pixels = 900;          ///< more candidate pixels than this means a red object, not a spot
+  float laser_search_fraction = 0.6f;  ///< search window (fraction of width and height) around the aim point
+  // --- geometry ------------------------------------------------------------------------------
+  bool subpixel_extents = true;  ///< average the outer and inner boundary of the edge band
+  float distance_min_m = 0.03f;  ///< SRF04 range: 3 cm ...
+  float distance_max_m = 3.0f;   ///< ... to 3 m
+
+  Status validate() const noexcept;
+};
+
+}  // namespace cvs
