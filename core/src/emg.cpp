@@ -131,6 +131,7 @@ bool Threshold::update(float mav, int elapsed_samples) noexcept {
 // EmgDecoder
 // ------------------------------------------------------------------------------------------
 Status EmgConfig::validate() const noexcept {
+  if (!(dc_alpha >= 0.0f && dc_alpha < 1.0f)) return Status::InvalidArgument;
   Status s = mav.validate();
   if (s != Status::Ok) return s;
   for (int c = 0; c < kEmgChannels; ++c) {
@@ -150,6 +151,7 @@ Status EmgDecoder::init(const EmgConfig& cfg) noexcept {
     if (s != Status::Ok) return s;
     s = thr_[c].init(cfg.threshold[c]);
     if (s != Status::Ok) return s;
+    dc_[c].init(cfg.dc_alpha);
   }
   code_ = 0;
   samples_ = 0;
@@ -158,7 +160,7 @@ Status EmgDecoder::init(const EmgConfig& cfg) noexcept {
 }
 
 void EmgDecoder::reset() noexcept {
-  for (int c = 0; c < kEmgChannels; ++c) { mav_[c].reset(); thr_[c].reset(); }
+  for (int c = 0; c < kEmgChannels; ++c) { dc_[c].reset(); mav_[c].reset(); thr_[c].reset(); }
   code_ = 0;
   samples_ = 0;
 }
@@ -170,7 +172,7 @@ Status EmgDecoder::push(float flexor, float extensor, std::uint8_t* code) noexce
   std::uint8_t out = 0;
   for (int c = 0; c < kEmgChannels; ++c) {
     bool updated = false;
-    mav_[c].push(x[c], &updated);  // cannot fail: initialised and finite
+    mav_[c].push(dc_[c].apply(x[c]), &updated);  // cannot fail: initialised and finite
     bool on = thr_[c].active();
     if (updated) on = thr_[c].update(mav_[c].value(), cfg_.mav.hop_samples);
     if (on) out = static_cast<std::uint8_t>(out | (1u << c));

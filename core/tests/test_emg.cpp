@@ -237,3 +237,28 @@ TEST_CASE("EmgDecoder::process matches push sample by sample, honours strides, s
   CHECK(done == 10);
   CHECK(e.samples() == 10);
 }
+
+TEST_CASE("DC blocker removes an offset before the MAV") {
+  EmgConfig c;
+  c.dc_alpha = 0.9691f;  // 10 Hz at 2 kHz
+  EmgDecoder with_dc, without;
+  REQUIRE(with_dc.init(c) == Status::Ok);
+  EmgConfig c0;
+  REQUIRE(without.init(c0) == Status::Ok);
+  std::uint8_t code_dc = 0, code_raw = 0;
+  std::mt19937 rng(5);
+  std::normal_distribution<float> g(0.0f, 0.01f);
+  for (int i = 0; i < 4000; ++i) {
+    const float x = 0.5f + g(rng);  // rest noise on a 0.5 V offset
+    with_dc.push(x, x, &code_dc);
+    without.push(x, x, &code_raw);
+  }
+  CHECK(code_raw == 3);  // the offset alone crosses the thresholds
+  CHECK(code_dc == 0);
+  CHECK(with_dc.mav(EmgChannel::Flexor) < 0.02f);
+  EmgConfig bad;
+  bad.dc_alpha = 1.0f;
+  CHECK(bad.validate() == Status::InvalidArgument);
+  bad.dc_alpha = NAN;
+  CHECK(bad.validate() == Status::InvalidArgument);
+}

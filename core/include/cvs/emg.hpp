@@ -97,9 +97,33 @@ class Threshold {
   int run_ = 0;  ///< samples the MAV has been on the other side of the relevant level
 };
 
+/// First-order DC blocker y[n] = x[n] - x[n-1] + alpha * y[n-1] (the amplifier chain's
+/// high-pass): alpha = exp(-2 pi fc / fs), e.g. 0.9691 for 10 Hz at 2 kHz; alpha = 0 is a
+/// pass-through. Raw EMG from a DC-coupled input has an offset that would bias the MAV.
+class DcBlocker {
+ public:
+  void init(float alpha) noexcept { alpha_ = alpha; reset(); }
+  void reset() noexcept { x1_ = 0.0f; y1_ = 0.0f; primed_ = false; }
+  float apply(float x) noexcept {
+    if (alpha_ == 0.0f) return x;
+    if (!primed_) { primed_ = true; x1_ = x; y1_ = 0.0f; return 0.0f; }  // start from the first sample
+    const float y = (x - x1_) + alpha_ * y1_;
+    x1_ = x;
+    y1_ = y;
+    return y;
+  }
+
+ private:
+  float alpha_ = 0.0f;
+  float x1_ = 0.0f;
+  float y1_ = 0.0f;
+  bool primed_ = false;
+};
+
 struct EmgConfig {
   MavConfig mav{};
   ThresholdConfig threshold[kEmgChannels]{};
+  float dc_alpha = 0.0f;  ///< DcBlocker pole in [0, 1); 0 = input already AC-coupled
   Status validate() const noexcept;
 };
 
@@ -123,6 +147,7 @@ class EmgDecoder {
 
  private:
   EmgConfig cfg_{};
+  DcBlocker dc_[kEmgChannels];
   Mav mav_[kEmgChannels];
   Threshold thr_[kEmgChannels];
   std::uint8_t code_ = 0;
