@@ -26,3 +26,8 @@ if(CVS_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING_NO_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+if(NOT CMAKE_CROSSCOMPILING)
+  add_executable(cvs_frame_bench tools/frame_bench.cpp)
+  target_link_libraries(cvs_frame_bench PRIVATE cvs::core)
+endif()

@@ -1,0 +1,236 @@
+// OpenCV backend of the vision pipeline: the same stages as the portable backend, written with
+// OpenCV's own primitives, so that each backend is the other's oracle in the tests.
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <new>
+#include <vector>
+
+#include "cvs/vision.hpp"
+
+namespace cvs {
+
+class OpenCvVision final : public VisionEngine {
+ public:
+  OpenCvVision(const CameraModel& cam, const VisionConfig& cfg) : cam_(cam), cfg_(cfg) {}
+  Measurement measure(const ImageView& frame, float distance_m, const AimPoint* aim) noexcept override;
+  bool target_mask(std::uint8_t* out, int width, int height, std::ptrdiff_t stride) const noexcept override;
+  const char* backend_name() const noexcept override { return "opencv"; }
+
+ private:
+  Measurement run(const ImageView& frame, float distance_m, const AimPoint* aim);
+  CameraModel cam_;
+  VisionConfig cfg_;
+  // buffers reused from frame to frame
+  cv::Mat packed_, gx_, gy_, mag2_, edges_, closed_, labels_, stats_, centroids_, fg_, target_;
+  bool have_target_ = false;
+};
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+cv::Mat rect_kernel(int r) { return cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r + 1, 2 * r + 1)); }
+}  // namespace
+
+Measurement OpenCvVision::measure(const ImageView& f, float distance_m, const AimPoint* aim) noexcept {
+  try {
+    return run(f, distance_m, aim);
+  } catch (const std::bad_alloc&) {
+    Measurement m;
+    m.reason = Reason::TooComplex;
+    return m;
+  } catch (const cv::Exception&) {
+    Measurement m;
+    m.reason = Reason::InvalidFrame;
+    return m;
+  }
+}
+
+Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoint* aim) {
+  Measurement m;
+  m.distance_m = distance_m;
+  have_target_ = false;
+  if (f.data == nullptr || f.width < 8 || f.height < 8) { m.reason = Reason::InvalidFrame; return m; }
+  if (!(distance_m >= cfg_.distance_min_m && distance_m <= cfg_.distance_max_m)) {
+    m.reason = Reason::InvalidDistance;
+    return m;
+  }
+  const int w = f.width, h = f.height;
+  cv::Mat img;
+  if (f.pixels_packed() && f.row_stride > 0) {
+    img = cv::Mat(h, w, CV_8UC3, const_cast<std::uint8_t*>(f.data), static_cast<std::size_t>(f.row_stride));
+  } else {
+    packed_.create(h, w, CV_8UC3);
+    for (int y = 0; y < h; ++y) {
+      std::uint8_t* d = packed_.ptr<std::uint8_t>(y);
+      for (int x = 0; x < w; ++x) {
+        d[3 * x] = f.b(x, y);
+        d[3 * x + 1] = f.g(x, y);
+        d[3 * x + 2] = f.r(x, y);
+      }
+    }
+    img = packed_;
+  }
+
+  // seed
+  const float ax = aim ? aim->x : 0.5f * static_cast<float>(w - 1);
+  const float ay = aim ? aim->y : 0.5f * static_cast<float>(h - 1);
+  const LaserSpot spot = find_laser_spot(f, cfg_, ax, ay);
+  if (spot.found) { m.seed_x = spot.x; m.seed_y = spot.y; m.seed_source = SeedSource::Laser; }
+  else { m.seed_x = ax; m.seed_y = ay; m.seed_source = aim ? SeedSource::Aim : SeedSource::Centre; }
+
+  // colour gradient: squared magnitude summed over B, G, R; the frame border carries no edge
+  cv::Sobel(img, gx_, CV_32F, 1, 0, 3);
+  cv::Sobel(img, gy_, CV_32F, 0, 1, 3);
+  cv::Mat sq = gx_.mul(gx_) + gy_.mul(gy_);
+  cv::transform(sq, mag2_, cv::Matx13f(1.f, 1.f, 1.f));  // sum of channels
+  mag2_.row(0).setTo(0);
+  mag2_.row(h - 1).setTo(0);
+  mag2_.col(0).setTo(0);
+  mag2_.col(w - 1).setTo(0);
+
+  // threshold from the median gradient on the sparse grid (rows 1, 9, ...; every 4th pixel)
+  float threshold = cfg_.edge_threshold_min;
+  if (cfg_.edge_noise_factor > 0.0f) {
+    std::vector<float> samples;
+    samples.reserve(static_cast<std::size_t>(w / 4 + 1) * (h / 8 + 1));
+    for (int y = 1; y < h - 1; y += 8) {
+      const float* row = mag2_.ptr<float>(y);
+      for (int x = 1 + (y & 3); x < w - 1; x += 4) samples.push_back(row[x]);
+    }
+    if (!samples.empty()) {
+      std::nth_element(samples.begin(), samples.begin() + samples.size() / 2, samples.end());
+      threshold = std::max(threshold, cfg_.edge_noise_factor * std::sqrt(samples[samples.size() / 2]));
+    }
+  }
+  m.edge_threshold = threshold;
+  const double t2 = static_cast<double>(static_cast<std::int64_t>(static_cast<double>(threshold) * threshold));
+  cv::threshold(mag2_, edges_, t2, 1.0, cv::THRESH_BINARY);
+  edges_.convertTo(edges_, CV_8U);
+
+  // closing, then the background: non-edge 4-connected components that reach the border
+  if (cfg_.close_radius_px > 0) cv::morphologyEx(edges_, closed_, cv::MORPH_CLOSE, rect_kernel(cfg_.close_radius_px));
+  else edges_.copyTo(closed_);
+  cv::Mat non_edge = closed_ == 0;
+  const int n_bg = cv::connectedComponents(non_edge, labels_, 4, CV_32S);
+  std::vector<std::uint8_t> touches(static_cast<std::size_t>(n_bg), 0);
+  for (int x = 0; x < w; ++x) {
+    touches[static_cast<std::size_t>(labels_.at<int>(0, x))] = 1;
+    touches[static_cast<std::size_t>(labels_.at<int>(h - 1, x))] = 1;
+  }
+  for (int y = 0; y < h; ++y) {
+    touches[static_cast<std::size_t>(labels_.at<int>(y, 0))] = 1;
+    touches[static_cast<std::size_t>(labels_.at<int>(y, w - 1))] = 1;
+  }
+  fg_.create(h, w, CV_8U);
+  for (int y = 0; y < h; ++y) {
+    const int* l = labels_.ptr<int>(y);
+    const std::uint8_t* ne = non_edge.ptr<std::uint8_t>(y);
+    std::uint8_t* o = fg_.ptr<std::uint8_t>(y);
+    for (int x = 0; x < w; ++x) o[x] = (ne[x] && l[x] > 0 && touches[static_cast<std::size_t>(l[x])]) ? 0 : 1;
+  }
+  if (cfg_.open_radius_px > 0) cv::morphologyEx(fg_, fg_, cv::MORPH_OPEN, rect_kernel(cfg_.open_radius_px));
+
+  // regions (8-connected) and the one under the seed
+  cv::connectedComponentsWithStats(fg_, labels_, stats_, centroids_, 8, CV_32S);
+  int label = 0;
+  const int ix = static_cast<int>(std::lround(m.seed_x)), iy = static_cast<int>(std::lround(m.seed_y));
+  if (ix >= 0 && ix < w && iy >= 0 && iy < h) label = labels_.at<int>(iy, ix);
+  if (label == 0) {
+    const float radius = cfg_.seed_search_radius * std::sqrt(static_cast<float>(w) * w + static_cast<float>(h) * h);
+    float best = radius * radius;
+    const int ya = std::max(0, static_cast<int>(std::floor(m.seed_y - radius)));
+    const int yb = std::min(h - 1, static_cast<int>(std::ceil(m.seed_y + radius)));
+    const int xa = std::max(0, static_cast<int>(std::floor(m.seed_x - radius)));
+    const int xb = std::min(w - 1, static_cast<int>(std::ceil(m.seed_x + radius)));
+    for (int y = ya; y <= yb; ++y) {
+      const int* l = labels_.ptr<int>(y);
+      const float dy = static_cast<float>(y) - m.seed_y;
+      for (int x = xa; x <= xb; ++x) {
+        if (l[x] == 0) continue;
+        const float dx = static_cast<float>(x) - m.seed_x;
+        const float d2 = dx * dx + dy * dy;
+        if (d2 <= best) { best = d2; label = l[x]; }
+      }
+    }
+  }
+  if (label == 0) { m.reason = Reason::NoRegion; return m; }
+  target_ = labels_ == label;
+  const int area = stats_.at<int>(label, cv::CC_STAT_AREA);
+  m.area_px = area;
+  if (area < cfg_.min_region_px) { m.reason = Reason::RegionTooSmall; return m; }
+  if (area > cfg_.max_region_fraction * static_cast<double>(w) * h) { m.reason = Reason::RegionTooLarge; return m; }
+  const int bx = stats_.at<int>(label, cv::CC_STAT_LEFT), by = stats_.at<int>(label, cv::CC_STAT_TOP);
+  const int bw = stats_.at<int>(label, cv::CC_STAT_WIDTH), bh = stats_.at<int>(label, cv::CC_STAT_HEIGHT);
+  m.truncated = bx == 0 || by == 0 || bx + bw == w || by + bh == h;
+
+  // principal axes from the second moments
+  const cv::Moments mo = cv::moments(target_, true);
+  const double mx = mo.m10 / mo.m00, my = mo.m01 / mo.m00;
+  const double a = mo.mu20 / mo.m00, b = mo.mu11 / mo.m00, c = mo.mu02 / mo.m00;
+  const double theta = 0.5 * std::atan2(2.0 * b, a - c);  // long-axis angle
+  double ux = std::cos(theta), uy = std::sin(theta);
+  if (ux < 0 || (ux == 0 && uy < 0)) { ux = -ux; uy = -uy; }
+  const double vx = -uy, vy = ux;
+
+  // extents: outer boundary (contour points) and inner boundary (non-edge pixels of the region)
+  auto extents = [&](const cv::Mat& mask, double& lu, double& lv) -> bool {
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(mask, contours, cv::RETR_LIST, cv::CHAIN_APPROX_NONE);
+    double u0 = 1e30, u1 = -1e30, v0 = 1e30, v1 = -1e30;
+    bool any = false;
+    for (const auto& cnt : contours) {
+      for (const cv::Point& p : cnt) {
+        const double pu = (p.x - mx) * ux + (p.y - my) * uy;
+        const double pv = (p.x - mx) * vx + (p.y - my) * vy;
+        u0 = std::min(u0, pu); u1 = std::max(u1, pu); v0 = std::min(v0, pv); v1 = std::max(v1, pv);
+        any = true;
+      }
+    }
+    lu = u1 - u0;
+    lv = v1 - v0;
+    return any;
+  };
+  double olu, olv, ilu = 0, ilv = 0;
+  extents(target_, olu, olv);
+  cv::Mat inner = target_ & (edges_ == 0);
+  const bool have_inner = cv::countNonZero(inner) > 0 && extents(inner, ilu, ilv);
+  const double cu = std::max(std::fabs(ux), std::fabs(uy));
+  double long_px = olu + cu, short_px = olv + cu;
+  if (cfg_.subpixel_extents && have_inner) {
+    long_px = 0.5 * (olu + ilu) + cu;
+    short_px = 0.5 * (olv + ilv) + cu;
+  }
+  m.found = true;
+  m.reason = Reason::None;
+  m.centroid_x = static_cast<float>(mx);
+  m.centroid_y = static_cast<float>(my);
+  m.long_px = static_cast<float>(long_px);
+  m.short_px = static_cast<float>(short_px);
+  double angle = std::atan2(uy, ux);
+  if (angle <= -kPi / 2) angle += kPi;
+  if (angle > kPi / 2) angle -= kPi;
+  m.angle_rad = static_cast<float>(angle);
+  m.long_m = extent_to_metres(cam_, m.long_px, static_cast<float>(ux), static_cast<float>(uy), distance_m);
+  m.short_m = extent_to_metres(cam_, m.short_px, static_cast<float>(vx), static_cast<float>(vy), distance_m);
+  have_target_ = true;
+  return m;
+}
+
+bool OpenCvVision::target_mask(std::uint8_t* out, int width, int height, std::ptrdiff_t stride) const noexcept {
+  if (out == nullptr || target_.empty() || target_.cols != width || target_.rows != height) return false;
+  for (int y = 0; y < height; ++y) {
+    const std::uint8_t* s = target_.ptr<std::uint8_t>(y);
+    for (int x = 0; x < width; ++x) out[y * stride + x] = (have_target_ && s[x]) ? 1 : 0;
+  }
+  return have_target_;
+}
+
+VisionEngine* make_opencv_vision(const CameraModel& cam, const VisionConfig& cfg) noexcept {
+  if (cfg.validate() != Status::Ok) return nullptr;
+  return new (std::nothrow) OpenCvVision(cam, cfg);
+}
+
+}  // namespace cvs

@@ -1,0 +1,581 @@
+// Portable backend of the vision pipeline.
+//
+//   frame --(fused colour Sobel, row kernel)--> edge bitmap (1 bit / pixel)
+//         --(closing)--> closed edges --(runs of non-edge pixels, union-find, 4-connected)-->
+//         background = non-edge regions that reach the frame border
+//         foreground = everything else (objects filled together with their outline)
+//         --(opening)--> thin lines (table edge, texture strokes) removed
+//         --(runs, union-find, 8-connected)--> regions --(seed: laser spot / aim / centre)-->
+//         target --(moments, Eigen 2x2 eigen-decomposition)--> principal axes
+//         --(extents of the outer and the inner boundary of the edge band)--> S, L [px]
+//         --(pinhole model)--> S, L [m]
+//
+// Every buffer lives in the arena handed to init(); measure() allocates nothing.
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "cvs/vision.hpp"
+
+#if defined(__SSE2__) && !defined(CVS_NO_SIMD)
+#include <emmintrin.h>
+#define CVS_SIMD_SSE2 1
+#endif
+
+namespace cvs {
+namespace {
+
+constexpr int kSampleRowStep = 8;  // threshold estimate: every 8th row ...
+constexpr int kSampleColStep = 4;  // ... and every 4th pixel
+constexpr std::uint64_t kOnes = ~std::uint64_t{0};
+constexpr double kPi = 3.14159265358979323846;
+
+inline std::size_t align_up(std::size_t n) { return (n + 63u) & ~std::size_t{63}; }
+
+inline int ctz64(std::uint64_t v) { return __builtin_ctzll(v); }
+
+/// Mask of the valid bits in the last word of a row of `w` pixels.
+inline std::uint64_t last_word_mask(int w) {
+  const int r = w & 63;
+  return r == 0 ? kOnes : ((std::uint64_t{1} << r) - 1);
+}
+
+/// Per-byte squared colour gradient of one row: g2[i] = gx^2 + gy^2 for every byte i of the
+/// interleaved BGR row (3x3 Sobel: horizontal neighbours are +-3 bytes away), for
+/// i in [3, n_bytes - 3). The scalar loop is the reference; the SSE2 path computes the same
+/// integers 16 bytes at a time (int16 gradients, pmaddwd for gx^2 + gy^2).
+inline void sobel_row_scalar(const std::uint8_t* __restrict r0, const std::uint8_t* __restrict r1,
+                             const std::uint8_t* __restrict r2, int begin, int end, std::int32_t* __restrict g2) {
+  for (int i = begin; i < end; ++i) {
+    const int gx = (r0[i + 3] - r0[i - 3]) + 2 * (r1[i + 3] - r1[i - 3]) + (r2[i + 3] - r2[i - 3]);
+    const int gy = (r2[i - 3] + 2 * r2[i] + r2[i + 3]) - (r0[i - 3] + 2 * r0[i] + r0[i + 3]);
+    g2[i] = gx * gx + gy * gy;
+  }
+}
+
+#if defined(CVS_SIMD_SSE2)
+inline void sobel_row(const std::uint8_t* __restrict r0, const std::uint8_t* __restrict r1,
+                      const std::uint8_t* __restrict r2, int n_bytes, std::int32_t* __restrict g2) {
+  const __m128i zero = _mm_setzero_si128();
+  int i = 3;
+  auto ld = [](const std::uint8_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); };
+  for (; i + 16 + 3 <= n_bytes; i += 16) {
+    const __m128i a0 = ld(r0 + i - 3), a1 = ld(r0 + i), a2 = ld(r0 + i + 3);
+    const __m128i b0 = ld(r1 + i - 3), b2 = ld(r1 + i + 3);
+    const __m128i c0 = ld(r2 + i - 3), c1 = ld(r2 + i), c2 = ld(r2 + i + 3);
+    for (int half = 0; half < 2; ++half) {
+      auto w = [&](__m128i v) { return half ? _mm_unpackhi_epi8(v, zero) : _mm_unpacklo_epi8(v, zero); };
+      const __m128i A0 = w(a0), A1 = w(a1), A2 = w(a2), B0 = w(b0), B2 = w(b2), C0 = w(c0), C1 = w(c1), C2 = w(c2);
+      const __m128i gx = _mm_add_epi16(_mm_add_epi16(_mm_sub_epi16(A2, A0), _mm_sub_epi16(C2, C0)),
+                                       _mm_slli_epi16(_mm_sub_epi16(B2, B0), 1));
+      const __m128i gy = _mm_sub_epi16(_mm_add_epi16(_mm_add_epi16(C0, C2), _mm_slli_epi16(C1, 1)),
+                                       _mm_add_epi16(_mm_add_epi16(A0, A2), _mm_slli_epi16(A1, 1)));
+      const __m128i lo = _mm_unpacklo_epi16(gx, gy), hi = _mm_unpackhi_epi16(gx, gy);
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(g2 + i + 8 * half), _mm_madd_epi16(lo, lo));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(g2 + i + 8 * half + 4), _mm_madd_epi16(hi, hi));
+    }
+  }
+  sobel_row_scalar(r0, r1, r2, i, n_bytes - 3, g2);
+}
+#else
+inline void sobel_row(const std::uint8_t* __restrict r0, const std::uint8_t* __restrict r1,
+                      const std::uint8_t* __restrict r2, int n_bytes, std::int32_t* __restrict g2) {
+  sobel_row_scalar(r0, r1, r2, 3, n_bytes - 3, g2);
+}
+#endif
+
+/// Copy row y of a strided view into a packed BGR row.
+inline void gather_row(const ImageView& f, int y, std::uint8_t* dst) {
+  const std::uint8_t* p = f.row(y);
+  const std::ptrdiff_t cs = f.channel_stride;
+  for (int x = 0; x < f.width; ++x, p += f.pixel_stride) {
+    dst[3 * x] = p[0];
+    dst[3 * x + 1] = p[cs];
+    dst[3 * x + 2] = p[2 * cs];
+  }
+}
+
+/// Provides packed rows y-1, y, y+1 either straight from the frame or through a 3-row ring.
+class RowSource {
+ public:
+  RowSource(const ImageView& f, std::uint8_t* ring) : f_(f), ring_(ring), packed_(f.pixels_packed()) {}
+  const std::uint8_t* row(int y) {
+    if (packed_) return f_.row(y);
+    std::uint8_t* slot = ring_ + static_cast<std::size_t>(y % 3) * 3u * static_cast<std::size_t>(f_.width);
+    if (cached_[y % 3] != y) {
+      gather_row(f_, y, slot);
+      cached_[y % 3] = y;
+    }
+    return slot;
+  }
+
+ private:
+  const ImageView& f_;
+  std::uint8_t* ring_;
+  bool packed_;
+  int cached_[3] = {-1, -1, -1};
+};
+
+// ---- bitmap morphology (square structuring element, separable) -----------------------------
+
+/// Horizontal dilation (op=or) or erosion (op=and) by radius r of one row of `words` words.
+/// Outside the frame counts as 0 for dilation and 1 for erosion (the border does not erode).
+template <bool Dilate>
+void morph_row_h(const std::uint64_t* src, std::uint64_t* dst, int words, int r, std::uint64_t last_mask) {
+  for (int w = 0; w < words; ++w) {
+    const std::uint64_t fill = Dilate ? 0 : kOnes;
+    std::uint64_t cur = src[w];
+    if (!Dilate && w == words - 1) cur |= ~last_mask;  // bits past the frame count as outside
+    const std::uint64_t prev = w > 0 ? src[w - 1] : fill;
+    std::uint64_t next = w + 1 < words ? src[w + 1] : fill;
+    if (!Dilate && w + 1 == words - 1) next |= ~last_mask;
+    std::uint64_t acc = cur;
+    for (int k = 1; k <= r; ++k) {
+      const std::uint64_t left = (cur << k) | (prev >> (64 - k));   // pixel x-k moved to x
+      const std::uint64_t right = (cur >> k) | (next << (64 - k));  // pixel x+k moved to x
+      if (Dilate) acc |= left | right; else acc &= left & right;
+    }
+    dst[w] = acc;
+  }
+  dst[words - 1] &= last_mask;
+}
+
+template <bool Dilate>
+void morph(std::uint64_t* bits, std::uint64_t* tmp, int words, int h, int r, std::uint64_t last_mask) {
+  if (r <= 0) return;
+  for (int y = 0; y < h; ++y) {
+    morph_row_h<Dilate>(bits + static_cast<std::size_t>(y) * words, tmp + static_cast<std::size_t>(y) * words,
+                        words, r, last_mask);
+  }
+  for (int y = 0; y < h; ++y) {
+    std::uint64_t* out = bits + static_cast<std::size_t>(y) * words;
+    const int y0 = y - r < 0 ? 0 : y - r;
+    const int y1 = y + r >= h ? h - 1 : y + r;
+    for (int w = 0; w < words; ++w) {
+      std::uint64_t acc = tmp[static_cast<std::size_t>(y0) * words + w];
+      for (int yy = y0 + 1; yy <= y1; ++yy) {
+        const std::uint64_t v = tmp[static_cast<std::size_t>(yy) * words + w];
+        if (Dilate) acc |= v; else acc &= v;
+      }
+      out[w] = acc;
+    }
+  }
+}
+
+// ---- union-find over runs --------------------------------------------------------------------
+
+inline std::int32_t find_root(PortableVision::Run* runs, std::int32_t i) {
+  while (runs[i].parent != i) {
+    runs[i].parent = runs[runs[i].parent].parent;  // path halving
+    i = runs[i].parent;
+  }
+  return i;
+}
+
+inline void unite(PortableVision::Run* runs, std::int32_t a, std::int32_t b) {
+  a = find_root(runs, a);
+  b = find_root(runs, b);
+  if (a == b) return;
+  if (a < b) runs[b].parent = a; else runs[a].parent = b;  // smaller index is the root
+}
+
+/// Extract the runs of set bits of a bitmap (invert=false) or of clear bits (invert=true),
+/// and link each run with the overlapping runs of the previous row. `diag` selects
+/// 8-connectivity. Run 0 is a virtual node standing for the frame border when `border_node`.
+/// Returns false when the run capacity is exhausted.
+bool extract_and_link(const std::uint64_t* bits, int words, int w, int h, bool invert, bool diag,
+                      bool border_node, PortableVision::Run* runs, std::int32_t* row_start, int max_runs,
+                      std::int32_t& n_runs) {
+  const std::uint64_t last_mask = last_word_mask(w);
+  std::int32_t n = 0;
+  if (border_node) {
+    runs[0] = PortableVision::Run{0, -1, -1, 0, 0};
+    n = 1;
+  }
+  std::int32_t prev_begin = n, prev_end = n;
+  const int reach = diag ? 1 : 0;
+  for (int y = 0; y < h; ++y) {
+    row_start[y] = n;
+    const std::uint64_t* row = bits + static_cast<std::size_t>(y) * words;
+    int x = 0;
+    while (x < w) {
+      // find the start of the next run at or after x
+      int wi = x >> 6;
+      std::uint64_t word = invert ? ~row[wi] : row[wi];
+      if (wi == words - 1) word &= last_mask;
+      word &= kOnes << (x & 63);
+      while (word == 0 && ++wi < words) {
+        word = invert ? ~row[wi] : row[wi];
+        if (wi == words - 1) word &= last_mask;
+      }
+      if (word == 0) break;
+      const int start = (wi << 6) + ctz64(word);
+      // find its end: the first clear bit after start
+      std::uint64_t inv = ~word & (kOnes << (start & 63));
+      if (wi == words - 1) inv |= ~last_mask;
+      while (inv == 0 && ++wi < words) {
+        std::uint64_t word2 = invert ? ~row[wi] : row[wi];
+        if (wi == words - 1) word2 &= last_mask;
+        inv = ~word2;
+        if (wi == words - 1) inv |= ~last_mask;
+      }
+      const int stop = inv == 0 ? w : std::min(w, (wi << 6) + ctz64(inv));  // one past the end
+      if (n >= max_runs) return false;
+      PortableVision::Run& r = runs[n];
+      r.x0 = static_cast<std::int16_t>(start);
+      r.x1 = static_cast<std::int16_t>(stop - 1);
+      r.y = static_cast<std::int16_t>(y);
+      r.pad = 0;
+      r.parent = n;
+      if (border_node && (y == 0 || y == h - 1 || start == 0 || stop == w)) unite(runs, 0, n);
+      // link with overlapping runs of the previous row (two-pointer sweep)
+      for (std::int32_t p = prev_begin; p < prev_end; ++p) {
+        if (runs[p].x1 + reach < start) { prev_begin = p + 1; continue; }
+        if (runs[p].x0 - reach > stop - 1) break;
+        unite(runs, p, n);
+      }
+      if (prev_begin > prev_end) prev_begin = prev_end;
+      ++n;
+      x = stop;
+    }
+    prev_begin = row_start[y];
+    prev_end = n;
+  }
+  row_start[h] = n;
+  // flatten: every run points at its root
+  for (std::int32_t i = 0; i < n; ++i) runs[i].parent = find_root(runs, runs[i].parent);
+  n_runs = n;
+  return true;
+}
+
+inline void clear_bits(std::uint64_t* row, int x0, int x1) {  // inclusive range
+  int w0 = x0 >> 6, w1 = x1 >> 6;
+  const std::uint64_t m0 = kOnes << (x0 & 63);
+  const std::uint64_t m1 = (x1 & 63) == 63 ? kOnes : ((std::uint64_t{1} << ((x1 & 63) + 1)) - 1);
+  if (w0 == w1) { row[w0] &= ~(m0 & m1); return; }
+  row[w0] &= ~m0;
+  for (int w = w0 + 1; w < w1; ++w) row[w] = 0;
+  row[w1] &= ~m1;
+}
+
+/// First and last clear bit of `row` in [x0, x1]; false when all set.
+inline bool clear_span(const std::uint64_t* row, int x0, int x1, int& first, int& last) {
+  first = -1;
+  for (int x = x0; x <= x1;) {
+    const int wi = x >> 6;
+    std::uint64_t word = ~row[wi] & (kOnes << (x & 63));
+    if (word != 0) {
+      const int c = (wi << 6) + ctz64(word);
+      if (c <= x1) first = c;
+      break;
+    }
+    x = (wi + 1) << 6;
+  }
+  if (first < 0) return false;
+  for (int x = x1; x >= first;) {
+    const int wi = x >> 6;
+    const int b = x & 63;
+    std::uint64_t word = ~row[wi] & (b == 63 ? kOnes : ((std::uint64_t{1} << (b + 1)) - 1));
+    if (word != 0) {
+      last = (wi << 6) + 63 - __builtin_clzll(word);
+      return true;
+    }
+    x = (wi << 6) - 1;
+  }
+  last = first;
+  return true;
+}
+
+}  // namespace
+
+// ---- set-up ------------------------------------------------------------------------------------
+
+int PortableVision::default_max_runs(int max_width, int max_height) noexcept {
+  const long r = 8L * max_height + static_cast<long>(max_width) * max_height / 64;
+  return static_cast<int>(r < 4096 ? 4096 : r);
+}
+
+std::size_t PortableVision::required_bytes(int w, int h, int max_runs) noexcept {
+  if (w <= 0 || h <= 0 || max_runs <= 0) return 0;
+  const std::size_t words = static_cast<std::size_t>((w + 63) / 64);
+  const std::size_t bitmap = align_up(words * static_cast<std::size_t>(h) * sizeof(std::uint64_t));
+  const std::size_t samples = static_cast<std::size_t>(w / kSampleColStep + 1) * (h / kSampleRowStep + 1);
+  return 3 * bitmap + align_up(static_cast<std::size_t>(max_runs) * sizeof(Run)) +
+         align_up(static_cast<std::size_t>(h + 1) * sizeof(std::int32_t)) +
+         align_up(3u * 3u * static_cast<std::size_t>(w)) +
+         align_up(3u * static_cast<std::size_t>(w) * sizeof(std::int32_t)) +
+         align_up(samples * sizeof(std::uint32_t)) + 64;
+}
+
+Status PortableVision::init(const CameraModel& cam, const VisionConfig& cfg, int max_width, int max_height,
+                            int max_runs, void* arena, std::size_t arena_bytes) noexcept {
+  ready_ = false;
+  if (cfg.validate() != Status::Ok) return Status::InvalidArgument;
+  if (!(cam.fx > 0.0f && cam.fy > 0.0f && std::isfinite(cam.fx) && std::isfinite(cam.fy) &&
+        std::isfinite(cam.cx) && std::isfinite(cam.cy)))
+    return Status::InvalidArgument;
+  if (max_width < 8 || max_height < 8 || max_width > 32767 || max_height > 32767 || max_runs < 16)
+    return Status::InvalidArgument;
+  const std::size_t need = required_bytes(max_width, max_height, max_runs);
+  if (arena == nullptr || arena_bytes < need) return Status::NoMemory;
+  cam_ = cam;
+  cfg_ = cfg;
+  max_w_ = max_width;
+  max_h_ = max_height;
+  max_runs_ = max_runs;
+  words_ = (max_width + 63) / 64;
+  auto* base = reinterpret_cast<std::uint8_t*>(
+      (reinterpret_cast<std::uintptr_t>(arena) + 63u) & ~static_cast<std::uintptr_t>(63));
+  const std::size_t bitmap = align_up(static_cast<std::size_t>(words_) * max_height * sizeof(std::uint64_t));
+  edges_ = reinterpret_cast<std::uint64_t*>(base); base += bitmap;
+  work_a_ = reinterpret_cast<std::uint64_t*>(base); base += bitmap;
+  work_b_ = reinterpret_cast<std::uint64_t*>(base); base += bitmap;
+  runs_ = reinterpret_cast<Run*>(base); base += align_up(static_cast<std::size_t>(max_runs) * sizeof(Run));
+  row_start_ = reinterpret_cast<std::int32_t*>(base);
+  base += align_up(static_cast<std::size_t>(max_height + 1) * sizeof(std::int32_t));
+  rowbuf_ = base; base += align_up(9u * static_cast<std::size_t>(max_width));
+  grad_ = reinterpret_cast<std::int32_t*>(base);
+  base += align_up(3u * static_cast<std::size_t>(max_width) * sizeof(std::int32_t));
+  hist_ = reinterpret_cast<std::uint32_t*>(base);
+  n_runs_ = 0;
+  target_root_ = -1;
+  ready_ = true;
+  return Status::Ok;
+}
+
+// ---- stages ------------------------------------------------------------------------------------
+
+float PortableVision::estimate_threshold(const ImageView& f) noexcept {
+  const float tmin = cfg_.edge_threshold_min;
+  if (cfg_.edge_noise_factor <= 0.0f) return tmin;
+  RowSource src(f, rowbuf_);
+  const int n_bytes = 3 * f.width;
+  std::uint32_t* samples = hist_;
+  int n = 0;
+  for (int y = 1; y < f.height - 1; y += kSampleRowStep) {
+    sobel_row(src.row(y - 1), src.row(y), src.row(y + 1), n_bytes, grad_);
+    for (int x = 1 + (y & 3); x < f.width - 1; x += kSampleColStep) {
+      const std::int32_t* g = grad_ + 3 * x;
+      samples[n++] = static_cast<std::uint32_t>(g[0] + g[1] + g[2]);
+    }
+  }
+  if (n == 0) return tmin;
+  std::nth_element(samples, samples + n / 2, samples + n);
+  const float median = std::sqrt(static_cast<float>(samples[n / 2]));
+  const float t = cfg_.edge_noise_factor * median;
+  return t > tmin ? t : tmin;
+}
+
+void PortableVision::edge_map(const ImageView& f, float threshold) noexcept {
+  const int w = f.width, h = f.height, words = cur_words_;
+  const double t2d = static_cast<double>(threshold) * threshold;
+  const std::int32_t t2 = t2d > 2.0e9 ? 2000000000 : static_cast<std::int32_t>(t2d);
+  std::memset(edges_, 0, static_cast<std::size_t>(words) * h * sizeof(std::uint64_t));
+  RowSource src(f, rowbuf_);
+  const int n_bytes = 3 * w;
+  for (int y = 1; y < h - 1; ++y) {
+    sobel_row(src.row(y - 1), src.row(y), src.row(y + 1), n_bytes, grad_);
+    std::uint64_t* out = edges_ + static_cast<std::size_t>(y) * words;
+    const std::int32_t* g = grad_;
+    for (int x0 = 0; x0 < w; x0 += 64) {
+      const int xa = x0 == 0 ? 1 : x0;
+      const int xb = std::min(x0 + 64, w - 1);
+      std::uint64_t word = 0;
+      for (int x = xa; x < xb; ++x) {
+        const std::int32_t m2 = g[3 * x] + g[3 * x + 1] + g[3 * x + 2];  // <= 6 * 1020^2
+        word |= static_cast<std::uint64_t>(m2 > t2) << (x & 63);
+      }
+      out[x0 >> 6] = word;
+    }
+  }
+}
+
+bool PortableVision::label_background(int w, int h) noexcept {
+  // closing of the edge map into work_a_
+  const std::size_t n = static_cast<std::size_t>(cur_words_) * h;
+  std::memcpy(work_a_, edges_, n * sizeof(std::uint64_t));
+  const std::uint64_t lm = last_word_mask(w);
+  morph<true>(work_a_, work_b_, cur_words_, h, cfg_.close_radius_px, lm);
+  morph<false>(work_a_, work_b_, cur_words_, h, cfg_.close_radius_px, lm);
+  // background: 4-connected non-edge runs reaching the border (virtual run 0)
+  if (!extract_and_link(work_a_, cur_words_, w, h, /*invert=*/true, /*diag=*/false, /*border_node=*/true,
+                        runs_, row_start_, max_runs_, n_runs_))
+    return false;
+  // foreground = all pixels minus background runs, then opened
+  for (int y = 0; y < h; ++y) {
+    std::uint64_t* row = work_a_ + static_cast<std::size_t>(y) * cur_words_;
+    for (int i = 0; i < cur_words_; ++i) row[i] = kOnes;
+    row[cur_words_ - 1] = lm;
+  }
+  const std::int32_t border = runs_[0].parent;
+  for (std::int32_t i = 1; i < n_runs_; ++i) {
+    if (runs_[i].parent == border) {
+      clear_bits(work_a_ + static_cast<std::size_t>(runs_[i].y) * cur_words_, runs_[i].x0, runs_[i].x1);
+    }
+  }
+  morph<false>(work_a_, work_b_, cur_words_, h, cfg_.open_radius_px, lm);
+  morph<true>(work_a_, work_b_, cur_words_, h, cfg_.open_radius_px, lm);
+  return true;
+}
+
+bool PortableVision::label_foreground(int w, int h) noexcept {
+  return extract_and_link(work_a_, cur_words_, w, h, /*invert=*/false, /*diag=*/true, /*border_node=*/false,
+                          runs_, row_start_, max_runs_, n_runs_);
+}
+
+std::int32_t PortableVision::pick_target(int w, int h, float sx, float sy) noexcept {
+  const int iy = static_cast<int>(std::lround(sy));
+  const int ix = static_cast<int>(std::lround(sx));
+  if (iy >= 0 && iy < h) {
+    for (std::int32_t i = row_start_[iy]; i < row_start_[iy + 1]; ++i) {
+      if (runs_[i].x0 <= ix && ix <= runs_[i].x1) return runs_[i].parent;
+    }
+  }
+  // nearest region within the search radius
+  const float diag = std::sqrt(static_cast<float>(w) * w + static_cast<float>(h) * h);
+  const float radius = cfg_.seed_search_radius * diag;
+  const int ya = std::max(0, static_cast<int>(std::floor(sy - radius)));
+  const int yb = std::min(h - 1, static_cast<int>(std::ceil(sy + radius)));
+  float best = radius * radius;
+  std::int32_t root = -1;
+  for (int y = ya; y <= yb; ++y) {
+    const float dy = static_cast<float>(y) - sy;
+    for (std::int32_t i = row_start_[y]; i < row_start_[y + 1]; ++i) {
+      const float x0 = runs_[i].x0, x1 = runs_[i].x1;
+      const float dx = sx < x0 ? x0 - sx : (sx > x1 ? sx - x1 : 0.0f);
+      const float d2 = dx * dx + dy * dy;
+      if (d2 <= best) { best = d2; root = runs_[i].parent; }
+    }
+  }
+  return root;
+}
+
+void PortableVision::measure_target(std::int32_t root, int w, int h, float distance_m, Measurement& m) noexcept {
+  // moments of the region from its runs (closed forms per run)
+  double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+  bool truncated = false;
+  for (std::int32_t i = 0; i < n_runs_; ++i) {
+    const Run& r = runs_[i];
+    if (r.parent != root) continue;
+    const double a = r.x0, b = r.x1, y = r.y;
+    const double k = b - a + 1.0;
+    const double s1 = 0.5 * k * (a + b);
+    const double s2 = (b * (b + 1.0) * (2.0 * b + 1.0) - (a - 1.0) * a * (2.0 * a - 1.0)) / 6.0;
+    n += k; sx += s1; sy += k * y; sxx += s2; syy += k * y * y; sxy += y * s1;
+    if (r.x0 == 0 || r.x1 == w - 1 || r.y == 0 || r.y == h - 1) truncated = true;
+  }
+  m.area_px = static_cast<std::int32_t>(n);
+  if (n < cfg_.min_region_px) { m.reason = Reason::RegionTooSmall; return; }
+  if (n > cfg_.max_region_fraction * static_cast<double>(w) * h) { m.reason = Reason::RegionTooLarge; return; }
+  const double mx = sx / n, my = sy / n;
+  Eigen::Matrix2d cov;
+  cov(0, 0) = sxx / n - mx * mx;
+  cov(1, 1) = syy / n - my * my;
+  cov(0, 1) = cov(1, 0) = sxy / n - mx * my;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);  // fixed size: no heap
+  Eigen::Vector2d u = es.eigenvectors().col(1);             // largest eigenvalue: long axis
+  if (u.x() < 0 || (u.x() == 0 && u.y() < 0)) u = -u;
+  const Eigen::Vector2d v(-u.y(), u.x());
+  // extents of the outer boundary (band included) and of the inner one (non-edge pixels)
+  double ou0 = 1e30, ou1 = -1e30, ov0 = 1e30, ov1 = -1e30;
+  double iu0 = 1e30, iu1 = -1e30, iv0 = 1e30, iv1 = -1e30;
+  bool inner = false;
+  auto project = [&](double x, double y, double& pu, double& pv) {
+    pu = (x - mx) * u.x() + (y - my) * u.y();
+    pv = (x - mx) * v.x() + (y - my) * v.y();
+  };
+  for (std::int32_t i = 0; i < n_runs_; ++i) {
+    const Run& r = runs_[i];
+    if (r.parent != root) continue;
+    double pu, pv;
+    project(r.x0, r.y, pu, pv);
+    ou0 = std::min(ou0, pu); ou1 = std::max(ou1, pu); ov0 = std::min(ov0, pv); ov1 = std::max(ov1, pv);
+    project(r.x1, r.y, pu, pv);
+    ou0 = std::min(ou0, pu); ou1 = std::max(ou1, pu); ov0 = std::min(ov0, pv); ov1 = std::max(ov1, pv);
+    int first, last;
+    if (clear_span(edges_ + static_cast<std::size_t>(r.y) * cur_words_, r.x0, r.x1, first, last)) {
+      inner = true;
+      project(first, r.y, pu, pv);
+      iu0 = std::min(iu0, pu); iu1 = std::max(iu1, pu); iv0 = std::min(iv0, pv); iv1 = std::max(iv1, pv);
+      project(last, r.y, pu, pv);
+      iu0 = std::min(iu0, pu); iu1 = std::max(iu1, pu); iv0 = std::min(iv0, pv); iv1 = std::max(iv1, pv);
+    }
+  }
+  // A pixel-centre extent misses about one pixel footprint along the axis direction.
+  const double cu = std::max(std::fabs(u.x()), std::fabs(u.y()));
+  double long_px = ou1 - ou0 + cu;
+  double short_px = ov1 - ov0 + cu;
+  if (cfg_.subpixel_extents && inner) {
+    // The edge band straddles the true boundary symmetrically: its middle is the boundary.
+    long_px = 0.5 * ((ou1 - ou0) + (iu1 - iu0)) + cu;
+    short_px = 0.5 * ((ov1 - ov0) + (iv1 - iv0)) + cu;
+  }
+  m.found = true;
+  m.reason = Reason::None;
+  m.truncated = truncated;
+  m.centroid_x = static_cast<float>(mx);
+  m.centroid_y = static_cast<float>(my);
+  m.long_px = static_cast<float>(long_px);
+  m.short_px = static_cast<float>(short_px);
+  double angle = std::atan2(u.y(), u.x());
+  if (angle <= -kPi / 2) angle += kPi;
+  if (angle > kPi / 2) angle -= kPi;
+  m.angle_rad = static_cast<float>(angle);
+  m.long_m = extent_to_metres(cam_, m.long_px, static_cast<float>(u.x()), static_cast<float>(u.y()), distance_m);
+  m.short_m = extent_to_metres(cam_, m.short_px, static_cast<float>(v.x()), static_cast<float>(v.y()), distance_m);
+}
+
+// ---- the per-frame call --------------------------------------------------------------------
+
+Measurement PortableVision::measure(const ImageView& f, float distance_m, const AimPoint* aim) noexcept {
+  Measurement m;
+  m.distance_m = distance_m;
+  target_root_ = -1;
+  n_runs_ = 0;
+  if (!ready_) { m.reason = Reason::NotInitialised; return m; }
+  if (f.data == nullptr || f.width < 8 || f.height < 8) { m.reason = Reason::InvalidFrame; return m; }
+  if (f.width > max_w_ || f.height > max_h_) { m.reason = Reason::FrameTooLarge; return m; }
+  if (!(distance_m >= cfg_.distance_min_m && distance_m <= cfg_.distance_max_m)) {  // also rejects NaN
+    m.reason = Reason::InvalidDistance;
+    return m;
+  }
+  cur_w_ = f.width;
+  cur_h_ = f.height;
+  cur_words_ = (f.width + 63) / 64;
+
+  // seed: the laser spot near the aim point (or the image centre)
+  const float ax = aim ? aim->x : 0.5f * static_cast<float>(f.width - 1);
+  const float ay = aim ? aim->y : 0.5f * static_cast<float>(f.height - 1);
+  const LaserSpot spot = find_laser_spot(f, cfg_, ax, ay);
+  if (spot.found) { m.seed_x = spot.x; m.seed_y = spot.y; m.seed_source = SeedSource::Laser; }
+  else { m.seed_x = ax; m.seed_y = ay; m.seed_source = aim ? SeedSource::Aim : SeedSource::Centre; }
+
+  const float threshold = estimate_threshold(f);
+  m.edge_threshold = threshold;
+  edge_map(f, threshold);
+  if (!label_background(f.width, f.height) || !label_foreground(f.width, f.height)) {
+    m.reason = Reason::TooComplex;
+    n_runs_ = 0;
+    return m;
+  }
+  const std::int32_t root = pick_target(f.width, f.height, m.seed_x, m.seed_y);
+  if (root < 0) { m.reason = Reason::NoRegion; return m; }
+  measure_target(root, f.width, f.height, distance_m, m);
+  if (m.found) target_root_ = root;
+  return m;
+}
+
+bool PortableVision::target_mask(std::uint8_t* out, int width, int height, std::ptrdiff_t stride) const noexcept {
+  if (out == nullptr || width != cur_w_ || height != cur_h_) return false;
+  for (int y = 0; y < height; ++y) std::memset(out + y * stride, 0, static_cast<std::size_t>(width));
+  if (target_root_ < 0) return false;
+  for (std::int32_t i = 0; i < n_runs_; ++i) {
+    const Run& r = runs_[i];
+    if (r.parent == target_root_) std::memset(out + r.y * stride + r.x0, 1, static_cast<std::size_t>(r.x1 - r.x0 + 1));
+  }
+  return true;
+}
+
+}  // namespace cvs

@@ -1,0 +1,95 @@
+// Pieces shared by both backends: configuration checks, laser spot, pinhole metric size.
+#include <cmath>
+
+#include "cvs/vision.hpp"
+
+namespace cvs {
+
+Status VisionConfig::validate() const noexcept {
+  if (!(edge_threshold_min >= 1.0f && edge_threshold_min <= 2000.0f)) return Status::InvalidArgument;
+  if (!(edge_noise_factor >= 0.0f && edge_noise_factor <= 50.0f)) return Status::InvalidArgument;
+  if (close_radius_px < 0 || close_radius_px > 8 || open_radius_px < 0 || open_radius_px > 8)
+    return Status::InvalidArgument;
+  if (min_region_px < 1) return Status::InvalidArgument;
+  if (!(max_region_fraction > 0.0f && max_region_fraction <= 1.0f)) return Status::InvalidArgument;
+  if (!(seed_search_radius >= 0.0f && seed_search_radius <= 1.0f)) return Status::InvalidArgument;
+  if (laser_min_excess < 1 || laser_max_pixels < 1) return Status::InvalidArgument;
+  if (!(laser_search_fraction > 0.0f && laser_search_fraction <= 1.0f)) return Status::InvalidArgument;
+  if (!(distance_min_m > 0.0f && distance_min_m < distance_max_m && std::isfinite(distance_max_m)))
+    return Status::InvalidArgument;
+  return Status::Ok;
+}
+
+float extent_to_metres(const CameraModel& cam, float extent_px, float ux, float uy, float distance_m) noexcept {
+  // A segment of extent_px pixels along (ux, uy) on a fronto-parallel plane at depth D spans
+  // D * |(dx/fx, dy/fy)| metres.
+  const float a = ux / cam.fx;
+  const float b = uy / cam.fy;
+  return extent_px * distance_m * std::sqrt(a * a + b * b);
+}
+
+LaserSpot find_laser_spot(const ImageView& f, const VisionConfig& cfg, float around_x, float around_y) noexcept {
+  // The spot is the reddest thing in the window: a small cluster whose excess R - max(G, B) is
+  // near the window's maximum. A red object raises the excess over a large area instead; when
+  // too many pixels are near the maximum the spot is declared not found (the seed falls back).
+  LaserSpot spot{false, 0.0f, 0.0f, 0};
+  if (!cfg.laser_enabled) return spot;
+  const int half_w = static_cast<int>(0.5f * cfg.laser_search_fraction * static_cast<float>(f.width));
+  const int half_h = static_cast<int>(0.5f * cfg.laser_search_fraction * static_cast<float>(f.height));
+  auto clampi = [](int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); };
+  const int x0 = clampi(static_cast<int>(around_x) - half_w, 0, f.width - 1);
+  const int x1 = clampi(static_cast<int>(around_x) + half_w, 0, f.width - 1);
+  const int y0 = clampi(static_cast<int>(around_y) - half_h, 0, f.height - 1);
+  const int y1 = clampi(static_cast<int>(around_y) + half_h, 0, f.height - 1);
+  const int min_red = cfg.laser_min_red;
+  const int min_excess = cfg.laser_min_excess;
+  const std::ptrdiff_t cs = f.channel_stride;
+  auto excess_at = [&](const std::uint8_t* p) {
+    const int b = p[0], g = p[cs], r = p[2 * cs];
+    return r >= min_red ? r - (g > b ? g : b) : -1;
+  };
+  // pass 1, every other pixel of every other row: histogram of the excess and its maximum
+  std::uint32_t hist[256] = {};
+  int best = -1, bx = 0, by = 0;
+  for (int y = y0; y <= y1; y += 2) {
+    const std::uint8_t* p = f.pixel(x0, y);
+    const std::ptrdiff_t step = 2 * f.pixel_stride;
+    for (int x = x0; x <= x1; x += 2, p += step) {
+      const int e = excess_at(p);
+      if (e < min_excess) continue;
+      ++hist[e];
+      if (e > best) { best = e; bx = x; by = y; }
+    }
+  }
+  if (best < min_excess) return spot;
+  constexpr int kBand = 48;  // pixels within this much of the peak excess belong to the spot
+  const int thr = best - kBand > min_excess ? best - kBand : min_excess;
+  long near_peak = 0;
+  for (int e = thr; e < 256; ++e) near_peak += hist[e];
+  if (4 * near_peak > cfg.laser_max_pixels) return spot;  // a red object, not a spot
+  // pass 2, full resolution around the peak: weighted centroid
+  constexpr int kRadius = 12;
+  double sx = 0.0, sy = 0.0, sw = 0.0;
+  int n = 0;
+  for (int y = clampi(by - kRadius, 0, f.height - 1); y <= clampi(by + kRadius, 0, f.height - 1); ++y) {
+    const int xa = clampi(bx - kRadius, 0, f.width - 1), xb = clampi(bx + kRadius, 0, f.width - 1);
+    const std::uint8_t* p = f.pixel(xa, y);
+    for (int x = xa; x <= xb; ++x, p += f.pixel_stride) {
+      const int e = excess_at(p);
+      if (e < thr) continue;
+      const double wgt = static_cast<double>(e - thr + 1);
+      sx += wgt * x;
+      sy += wgt * y;
+      sw += wgt;
+      ++n;
+    }
+  }
+  if (n == 0) return spot;
+  spot.found = true;
+  spot.x = static_cast<float>(sx / sw);
+  spot.y = static_cast<float>(sy / sw);
+  spot.pixels = n;
+  return spot;
+}
+
+}  // namespace cvs
