@@ -1,0 +1,208 @@
+// cvs-firmware-sim: the hand's embedded controller (HLHC + six LLMCs) with a physical model of
+// the hand, served over a pseudo-terminal, stdin/stdout or a loopback TCP port.
+//
+//   cvs-firmware-sim [--pty | --stdio | --tcp PORT] [--speed X] [--seed N] [--baud B]
+//                    [--watchdog-ms MS] [--object CONTACT_PCT:MASS_G[:STIFFNESS[:FRICTION]]]
+//                    [--duration S] [--die-with-parent]
+//
+// The first line on stdout (stderr with --stdio) says where it listens: "PTY /dev/pts/N",
+// "TCP 127.0.0.1:PORT" or "STDIO". A UART at --baud is emulated: bytes move at baud/10 per
+// second of simulated time in each direction (0 = unthrottled).
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <string>
+
+#include "hlhc.hpp"
+#include "transport.hpp"
+
+#ifdef __linux__
+#include <sys/prctl.h>
+#endif
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+const char* kUsage =
+    "usage: cvs-firmware-sim [--pty | --stdio | --tcp PORT] [--speed X] [--seed N] [--baud B]\n"
+    "                        [--watchdog-ms MS] [--object CONTACT_PCT:MASS_G[:STIFFNESS[:FRICTION]]]\n"
+    "                        [--duration S] [--die-with-parent]\n";
+
+[[noreturn]] void usage_error(const std::string& msg) {
+  std::fprintf(stderr, "cvs-firmware-sim: error: %s\n%s", msg.c_str(), kUsage);
+  std::exit(2);
+}
+
+double parse_num(const char* opt, const char* s, double lo, double hi) {
+  char* end = nullptr;
+  const double v = std::strtod(s, &end);
+  if (end == s || *end != '\0' || !(v >= lo && v <= hi))
+    usage_error(std::string(opt) + " expects a number in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                "], got '" + s + "'");
+  return v;
+}
+
+long long now_ns() {
+  timespec t{};
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return (long long)t.tv_sec * 1000000000LL + t.tv_nsec;
+}
+
+// Fixed-size byte FIFO for the emulated UART's receive side.
+struct Fifo {
+  static constexpr std::size_t kCap = 4096;
+  std::uint8_t b[kCap];
+  std::size_t head = 0, n = 0;
+  std::size_t space() const { return kCap - n; }
+  void push(const std::uint8_t* p, std::size_t m) {
+    for (std::size_t i = 0; i < m; ++i) b[(head + n + i) % kCap] = p[i];
+    n += m;
+  }
+  std::uint8_t pop() {
+    const std::uint8_t v = b[head];
+    head = (head + 1) % kCap;
+    --n;
+    return v;
+  }
+};
+
+Fifo g_rx;  // static storage: nothing on the heap after start-up
+cvsfw::Hlhc g_hlhc;
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using cvsfw::Transport;
+  Transport::Kind kind = Transport::Kind::Pty;
+  int tcp_port = 0;
+  double speed = 1.0, baud = 115200.0, duration_s = 0.0;
+  cvsfw::FirmwareConfig cfg;
+  bool die_with_parent = false;
+  bool have_object = false;
+  cvsfw::ObjectParams obj;
+
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](void) -> const char* {
+      if (i + 1 >= argc) usage_error(a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "--pty") kind = Transport::Kind::Pty;
+    else if (a == "--stdio") kind = Transport::Kind::Stdio;
+    else if (a == "--tcp") { kind = Transport::Kind::Tcp; tcp_port = int(parse_num("--tcp", value(), 0, 65535)); }
+    else if (a == "--speed") speed = parse_num("--speed", value(), 0.01, 1000);
+    else if (a == "--seed") cfg.seed = std::uint64_t(parse_num("--seed", value(), 0, 9007199254740992.0));
+    else if (a == "--baud") baud = parse_num("--baud", value(), 0, 10000000);
+    else if (a == "--watchdog-ms") cfg.watchdog_ms = std::uint16_t(parse_num("--watchdog-ms", value(), 0, 60000));
+    else if (a == "--duration") duration_s = parse_num("--duration", value(), 0, 1e7);
+    else if (a == "--die-with-parent") die_with_parent = true;
+    else if (a == "--object") {
+      const std::string spec = value();
+      double f[4] = {0, 0, 2.0, 0.8};
+      int k = 0;
+      std::size_t start = 0;
+      while (k < 4) {
+        const std::size_t colon = spec.find(':', start);
+        const std::string part = spec.substr(start, colon == std::string::npos ? std::string::npos : colon - start);
+        const double hi[4] = {100, 65535, 655, 2.55};
+        const double lo[4] = {0, 0, 0.01, 0.01};
+        f[k] = parse_num("--object", part.c_str(), lo[k], hi[k]);
+        ++k;
+        if (colon == std::string::npos) break;
+        start = colon + 1;
+      }
+      if (k < 2) usage_error("--object expects CONTACT_PCT:MASS_G[:STIFFNESS_N_PER_PCT[:FRICTION]]");
+      for (int m = 0; m < cvsfw::kMotors - 1; ++m) obj.contact_pct[m] = float(f[0]);
+      obj.mass_kg = float(f[1] / 1000.0);
+      obj.stiffness_n_per_pct = float(f[2]);
+      obj.friction = float(f[3]);
+      have_object = true;
+    } else if (a == "-h" || a == "--help") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    } else {
+      usage_error("unknown option '" + a + "'");
+    }
+  }
+  if (cfg.watchdog_ms != 0 && cfg.watchdog_ms < 10) usage_error("--watchdog-ms must be 0 or >= 10");
+
+#ifdef __linux__
+  if (die_with_parent) prctl(PR_SET_PDEATHSIG, SIGTERM);
+#else
+  (void)die_with_parent;
+#endif
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  std::signal(SIGPIPE, SIG_IGN);
+
+  g_hlhc.init(cfg);
+  if (have_object) g_hlhc.plant().set_object(obj);
+
+  Transport t;
+  std::string err;
+  if (!t.open(kind, tcp_port, &err)) {
+    std::fprintf(stderr, "cvs-firmware-sim: error: %s\n", err.c_str());
+    return 1;
+  }
+  std::FILE* announce = kind == Transport::Kind::Stdio ? stderr : stdout;
+  std::fprintf(announce, "%s\n", t.announce().c_str());
+  std::fflush(announce);
+
+  const double dt_sim = double(g_hlhc.dt());
+  const long long period_ns = (long long)(dt_sim * 1e9 / speed);
+  const double bytes_per_tick = baud > 0 ? baud / 10.0 * dt_sim : 1e9;
+  const std::uint64_t max_ticks = duration_s > 0 ? std::uint64_t(duration_s / dt_sim + 0.5) : 0;
+  double rx_credit = 0, tx_credit = 0;
+  std::uint8_t buf[512];
+  std::uint8_t txbuf[cvsfw::Hlhc::kTxCapacity];
+  std::size_t tx_n = 0, tx_off = 0;  // bytes released by the UART, waiting for the transport
+  long long next = now_ns() + period_ns;
+  std::uint64_t ticks = 0;
+
+  while (!g_stop) {
+    t.wait(next - now_ns());
+    for (;;) {  // drain the transport into the UART FIFO (bytes beyond it are lost, as on a UART)
+      const std::size_t n = t.read(buf, sizeof buf);
+      if (n == 0) break;
+      const std::size_t keep = n < g_rx.space() ? n : g_rx.space();
+      g_rx.push(buf, keep);
+    }
+    while (now_ns() >= next && !g_stop) {
+      next += period_ns;
+      // UART receive: at most baud/10 bytes per tick reach the parser.
+      rx_credit += bytes_per_tick;
+      while (g_rx.n > 0 && rx_credit >= 1.0) {
+        g_hlhc.on_byte(g_rx.pop());
+        rx_credit -= 1.0;
+      }
+      if (g_rx.n == 0 && rx_credit > bytes_per_tick) rx_credit = bytes_per_tick;
+      g_hlhc.tick();
+      // UART transmit.
+      tx_credit += bytes_per_tick;
+      if (tx_off == tx_n) {
+        tx_off = tx_n = 0;
+        std::size_t want = std::size_t(tx_credit);
+        if (want > sizeof txbuf) want = sizeof txbuf;
+        tx_n = g_hlhc.tx_pop(txbuf, want);
+        tx_credit -= double(tx_n);
+        if (g_hlhc.tx_size() == 0 && tx_credit > bytes_per_tick) tx_credit = bytes_per_tick;
+      }
+      while (tx_off < tx_n) {
+        const std::size_t w = t.write(txbuf + tx_off, tx_n - tx_off);
+        if (w == 0) break;
+        tx_off += w;
+      }
+      ++ticks;
+      if (max_ticks && ticks >= max_ticks) g_stop = 1;
+      // Far behind (suspended, overloaded): do not try to catch up more than 100 ms.
+      if (now_ns() - next > 100000000LL) next = now_ns();
+    }
+    if (t.eof() && g_rx.n == 0 && g_hlhc.tx_size() == 0) break;
+  }
+  t.close();
+  return 0;
+}
