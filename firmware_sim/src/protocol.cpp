@@ -40,15 +40,15 @@ std::size_t cobs_decode(const std::uint8_t* in, std::size_t n, std::uint8_t* out
   std::size_t i = 0, o = 0;
   while (i < n) {
     const std::uint8_t code = in[i++];
-    if (code == 0) return 0;
+    if (code == 0) return kCobsError;
     const std::size_t run = std::size_t(code) - 1;
-    if (run > n - i) return 0;  // points past the end
+    if (run > n - i) return kCobsError;  // points past the end
     for (std::size_t k = 0; k < run; ++k) {
-      if (in[i] == 0 || o >= cap) return 0;
+      if (in[i] == 0 || o >= cap) return kCobsError;
       out[o++] = in[i++];
     }
     if (code != 0xFF && i < n) {
-      if (o >= cap) return 0;
+      if (o >= cap) return kCobsError;
       out[o++] = 0;
     }
   }
@@ -90,7 +90,7 @@ RxKind FrameParser::finish() noexcept {
   if (overflow_) return RxKind::Oversized;
   if (n_ == 0) return RxKind::None;
   const std::size_t m = cobs_decode(enc_, n_, body_, kMaxBody);
-  if (m == 0) return RxKind::CobsError;
+  if (m == kCobsError) return RxKind::CobsError;
   if (m < kMinBody) return RxKind::TooShort;
   frame_.version = body_[0];
   frame_.seq = body_[1];

@@ -59,7 +59,10 @@ enum class Fault : std::uint8_t { None = 0, Watchdog = 1, OverForce = 2 };
 // CRC-16/CCITT-FALSE: poly 0x1021, init 0xFFFF, no reflection, xorout 0; check("123456789") = 0x29B1.
 std::uint16_t crc16_ccitt_false(const std::uint8_t* data, std::size_t n, std::uint16_t crc = 0xFFFF) noexcept;
 
-// COBS. Return the output size, or 0 when the input is invalid or the output would not fit.
+// COBS. cobs_encode returns the output size (always >= 1), or 0 if it would not fit in cap;
+// cobs_decode returns the output size (possibly 0), or kCobsError when the input is not valid
+// COBS or the output would not fit.
+constexpr std::size_t kCobsError = ~std::size_t(0);
 std::size_t cobs_encode(const std::uint8_t* in, std::size_t n, std::uint8_t* out, std::size_t cap) noexcept;
 std::size_t cobs_decode(const std::uint8_t* in, std::size_t n, std::uint8_t* out, std::size_t cap) noexcept;
 
