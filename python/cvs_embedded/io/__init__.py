@@ -1,0 +1,6 @@
+"""Input backends behind small interfaces: DAQ (nidaqmx, optional), camera (cv2), simulated
+virtual users, and record/replay of whole sessions. See :mod:`cvs_embedded.io.base`."""
+from __future__ import annotations
+
+from .base import (DistanceSource, EmgSource, Frame, FrameSource, Ping, SourceError,  # noqa: F401
+                   echo_to_distance_m)
