@@ -52,16 +52,24 @@ long long now_ns() {
   return (long long)t.tv_sec * 1000000000LL + t.tv_nsec;
 }
 
-// Fixed-size byte FIFO for the emulated UART's receive side.
-struct Fifo {
+// The emulated UART: a fixed-size byte FIFO in which every byte carries the (wall-clock) time at
+// which its last bit has gone over the wire. Bytes follow each other at 10 bits / baud, so a
+// frame takes as long as it would on a real serial line in either direction.
+struct UartFifo {
   static constexpr std::size_t kCap = 4096;
   std::uint8_t b[kCap];
+  long long due[kCap];
   std::size_t head = 0, n = 0;
+  long long last_due = 0;
   std::size_t space() const { return kCap - n; }
-  void push(const std::uint8_t* p, std::size_t m) {
-    for (std::size_t i = 0; i < m; ++i) b[(head + n + i) % kCap] = p[i];
-    n += m;
+  void push(std::uint8_t v, long long now, long long byte_ns) {
+    last_due = (last_due > now ? last_due : now) + byte_ns;
+    const std::size_t i = (head + n) % kCap;
+    b[i] = v;
+    due[i] = last_due;
+    ++n;
   }
+  bool ready(long long now) const { return n > 0 && due[head] <= now; }
   std::uint8_t pop() {
     const std::uint8_t v = b[head];
     head = (head + 1) % kCap;
@@ -70,7 +78,7 @@ struct Fifo {
   }
 };
 
-Fifo g_rx;  // static storage: nothing on the heap after start-up
+UartFifo g_rx, g_tx;  // static storage: nothing on the heap after start-up
 cvsfw::Hlhc g_hlhc;
 
 }  // namespace
@@ -154,54 +162,60 @@ int main(int argc, char** argv) {
 
   const double dt_sim = double(g_hlhc.dt());
   const long long period_ns = (long long)(dt_sim * 1e9 / speed);
-  const double bytes_per_tick = baud > 0 ? baud / 10.0 * dt_sim : 1e9;
+  const long long byte_ns = baud > 0 ? (long long)(10.0 / baud * 1e9 / speed) : 0;
   const std::uint64_t max_ticks = duration_s > 0 ? std::uint64_t(duration_s / dt_sim + 0.5) : 0;
-  double rx_credit = 0, tx_credit = 0;
   std::uint8_t buf[512];
-  std::uint8_t txbuf[cvsfw::Hlhc::kTxCapacity];
-  std::size_t tx_n = 0, tx_off = 0;  // bytes released by the UART, waiting for the transport
   long long next = now_ns() + period_ns;
   std::uint64_t ticks = 0;
 
   while (!g_stop) {
-    t.wait(next - now_ns());
-    for (;;) {  // drain the transport into the UART FIFO (bytes beyond it are lost, as on a UART)
+    long long wake = next;
+    if (g_tx.n > 0 && g_tx.due[g_tx.head] < wake) wake = g_tx.due[g_tx.head];
+    t.wait(wake - now_ns());
+    long long now = now_ns();
+    // Receive: bytes that did not fit in the UART FIFO are lost, as on a real UART overrun.
+    for (;;) {
       const std::size_t n = t.read(buf, sizeof buf);
       if (n == 0) break;
-      const std::size_t keep = n < g_rx.space() ? n : g_rx.space();
-      g_rx.push(buf, keep);
+      for (std::size_t i = 0; i < n && g_rx.space() > 0; ++i) g_rx.push(buf[i], now, byte_ns);
     }
-    while (now_ns() >= next && !g_stop) {
+    while (now >= next && !g_stop) {
       next += period_ns;
-      // UART receive: at most baud/10 bytes per tick reach the parser.
-      rx_credit += bytes_per_tick;
-      while (g_rx.n > 0 && rx_credit >= 1.0) {
-        g_hlhc.on_byte(g_rx.pop());
-        rx_credit -= 1.0;
-      }
-      if (g_rx.n == 0 && rx_credit > bytes_per_tick) rx_credit = bytes_per_tick;
+      // The firmware's main loop: take the bytes that have arrived, then one control period.
+      while (g_rx.ready(now)) g_hlhc.on_byte(g_rx.pop());
       g_hlhc.tick();
-      // UART transmit.
-      tx_credit += bytes_per_tick;
-      if (tx_off == tx_n) {
-        tx_off = tx_n = 0;
-        std::size_t want = std::size_t(tx_credit);
-        if (want > sizeof txbuf) want = sizeof txbuf;
-        tx_n = g_hlhc.tx_pop(txbuf, want);
-        tx_credit -= double(tx_n);
-        if (g_hlhc.tx_size() == 0 && tx_credit > bytes_per_tick) tx_credit = bytes_per_tick;
-      }
-      while (tx_off < tx_n) {
-        const std::size_t w = t.write(txbuf + tx_off, tx_n - tx_off);
-        if (w == 0) break;
-        tx_off += w;
+      std::uint8_t out[256];
+      while (g_hlhc.tx_size() > 0 && g_tx.space() >= sizeof out) {
+        const std::size_t m = g_hlhc.tx_pop(out, sizeof out);
+        for (std::size_t i = 0; i < m; ++i) g_tx.push(out[i], now, byte_ns);
       }
       ++ticks;
       if (max_ticks && ticks >= max_ticks) g_stop = 1;
       // Far behind (suspended, overloaded): do not try to catch up more than 100 ms.
-      if (now_ns() - next > 100000000LL) next = now_ns();
+      if (now - next > 100000000LL) next = now;
     }
-    if (t.eof() && g_rx.n == 0 && g_hlhc.tx_size() == 0) break;
+    // Transmit the bytes whose wire time has passed.
+    now = now_ns();
+    while (g_tx.ready(now)) {
+      std::size_t m = 0;
+      while (m < sizeof buf && g_tx.ready(now)) buf[m++] = g_tx.pop();
+      std::size_t off = 0;
+      while (off < m) {
+        const std::size_t w = t.write(buf + off, m - off);
+        if (w == 0) break;
+        off += w;
+      }
+      if (off < m) {  // the reader is not keeping up: put the rest back at the head, try later
+        for (std::size_t i = m; i > off; --i) {
+          g_tx.head = (g_tx.head + UartFifo::kCap - 1) % UartFifo::kCap;
+          g_tx.b[g_tx.head] = buf[i - 1];
+          g_tx.due[g_tx.head] = now;
+          ++g_tx.n;
+        }
+        break;
+      }
+    }
+    if (t.eof() && g_rx.n == 0 && g_tx.n == 0 && g_hlhc.tx_size() == 0) break;
   }
   t.close();
   return 0;

@@ -249,7 +249,7 @@ def _merge(base: MutableMapping[str, Any], over: Mapping[str, Any]) -> None:
 
 # Modules that register further sections (imported lazily to avoid import cycles).
 # A part of the package that owns a section adds its module here.
-_SECTION_MODULES: list[str] = ["cvs_embedded.control.params"]
+_SECTION_MODULES: list[str] = ["cvs_embedded.control.params", "cvs_embedded.hand.config"]
 
 
 def _load_section_modules() -> None:
