@@ -180,14 +180,17 @@ int main(int argc, char** argv) {
       for (std::size_t i = 0; i < n && g_rx.space() > 0; ++i) g_rx.push(buf[i], now, byte_ns);
     }
     while (now >= next && !g_stop) {
+      // Scheduled time of this tick: byte timing is judged against it, not against when the
+      // process happened to wake up, so a late wake-up does not change what the firmware sees.
+      const long long tick_at = next;
       next += period_ns;
       // The firmware's main loop: take the bytes that have arrived, then one control period.
-      while (g_rx.ready(now)) g_hlhc.on_byte(g_rx.pop());
+      while (g_rx.ready(tick_at)) g_hlhc.on_byte(g_rx.pop());
       g_hlhc.tick();
       std::uint8_t out[256];
       while (g_hlhc.tx_size() > 0 && g_tx.space() >= sizeof out) {
         const std::size_t m = g_hlhc.tx_pop(out, sizeof out);
-        for (std::size_t i = 0; i < m; ++i) g_tx.push(out[i], now, byte_ns);
+        for (std::size_t i = 0; i < m; ++i) g_tx.push(out[i], tick_at, byte_ns);
       }
       ++ticks;
       if (max_ticks && ticks >= max_ticks) g_stop = 1;

@@ -187,6 +187,28 @@ TEST_CASE("random byte streams never apply a command and never stop the firmware
   CHECK(r.status() == 0);
 }
 
+TEST_CASE("the simulation is deterministic for a seed, and the seed matters") {
+  auto run = [](std::uint64_t seed) {
+    Hlhc h;
+    FirmwareConfig cfg;
+    cfg.seed = seed;
+    h.init(cfg);
+    ObjectParams o;
+    for (int i = 0; i < 5; ++i) o.contact_pct[i] = 35;
+    h.plant().set_object(o);
+    transact(h, 1, Cmd::SetForces, u16s(0x1F, {40, 40, 40, 40, 40, 0}));
+    run_s(h, 1.0);
+    std::vector<float> s;
+    for (int i = 0; i < kMotors; ++i) {
+      s.push_back(h.plant().true_pos_pct(i));
+      s.push_back(h.plant().tendon_force_n(i));
+    }
+    return s;
+  };
+  CHECK(run(5) == run(5));
+  CHECK(run(5) != run(6));
+}
+
 TEST_CASE("after start-up the firmware never allocates") {
   Hlhc* h = new Hlhc;  // start-up (a real MCU: static storage)
   h->init(FirmwareConfig{});
