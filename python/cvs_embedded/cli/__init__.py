@@ -14,6 +14,8 @@ from typing import Sequence
 # module names inside cvs_embedded.cli, in the order they appear in --help
 _COMMANDS = [
     "classify",
+    "hand",
+    "hand_sim",
 ]
 
 
