@@ -36,6 +36,10 @@ if(CVS_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+if(CVS_BUILD_TESTS)
+  enable_testing()
+endif()
+
 add_subdirectory(core)
 
 if(CVS_BUILD_FIRMWARE_SIM AND NOT CMAKE_CROSSCOMPILING AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/firmware_sim/CMakeLists.txt)

@@ -158,6 +158,8 @@ void bind_vision(nb::module_& m) {
       .def_rw("min_region_px", &cvs::VisionConfig::min_region_px)
       .def_rw("max_region_fraction", &cvs::VisionConfig::max_region_fraction)
       .def_rw("seed_search_radius", &cvs::VisionConfig::seed_search_radius)
+      .def_rw("cut_object_max_fraction", &cvs::VisionConfig::cut_object_max_fraction)
+      .def_rw("extent_profile_fraction", &cvs::VisionConfig::extent_profile_fraction)
       .def_rw("laser_enabled", &cvs::VisionConfig::laser_enabled)
       .def_rw("laser_min_red", &cvs::VisionConfig::laser_min_red)
       .def_rw("laser_min_excess", &cvs::VisionConfig::laser_min_excess)

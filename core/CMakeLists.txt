@@ -22,8 +22,7 @@ if(CVS_WITH_OPENCV)
   target_compile_definitions(cvs_core PUBLIC CVS_HAVE_OPENCV=1)
 endif()
 
-if(CVS_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING_NO_TESTS)
-  enable_testing()
+if(CVS_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 

@@ -34,6 +34,11 @@ constexpr double kPi = 3.14159265358979323846;
 
 inline std::size_t align_up(std::size_t n) { return (n + 63u) & ~std::size_t{63}; }
 
+/// Bins of one extent profile: the frame diagonal plus margins.
+inline int profile_bins(int w, int h) {
+  return static_cast<int>(std::sqrt(static_cast<double>(w) * w + static_cast<double>(h) * h)) + 8;
+}
+
 inline int ctz64(std::uint64_t v) { return __builtin_ctzll(v); }
 
 /// Mask of the valid bits in the last word of a row of `w` pixels.
@@ -182,19 +187,14 @@ inline void unite(PortableVision::Run* runs, std::int32_t a, std::int32_t b) {
 }
 
 /// Extract the runs of set bits of a bitmap (invert=false) or of clear bits (invert=true),
-/// and link each run with the overlapping runs of the previous row. `diag` selects
-/// 8-connectivity. Run 0 is a virtual node standing for the frame border when `border_node`.
-/// Returns false when the run capacity is exhausted.
+/// link each run with the overlapping runs of the previous row (`diag`: 8-connectivity), and
+/// leave every run pointing at its root with the region's area, border contact and sides on the
+/// root. Returns false when the run capacity is exhausted.
 bool extract_and_link(const std::uint64_t* bits, int words, int w, int h, bool invert, bool diag,
-                      bool border_node, PortableVision::Run* runs, std::int32_t* row_start, int max_runs,
-                      std::int32_t& n_runs) {
+                      PortableVision::Run* runs, std::int32_t* row_start, int max_runs, std::int32_t& n_runs) {
   const std::uint64_t last_mask = last_word_mask(w);
   std::int32_t n = 0;
-  if (border_node) {
-    runs[0] = PortableVision::Run{0, -1, -1, 0, 0};
-    n = 1;
-  }
-  std::int32_t prev_begin = n, prev_end = n;
+  std::int32_t prev_begin = 0, prev_end = 0;
   const int reach = diag ? 1 : 0;
   for (int y = 0; y < h; ++y) {
     row_start[y] = n;
@@ -227,16 +227,17 @@ bool extract_and_link(const std::uint64_t* bits, int words, int w, int h, bool i
       r.x0 = static_cast<std::int16_t>(start);
       r.x1 = static_cast<std::int16_t>(stop - 1);
       r.y = static_cast<std::int16_t>(y);
-      r.pad = 0;
+      r.sides = static_cast<std::uint16_t>((y == 0 ? 1 : 0) | (y == h - 1 ? 2 : 0) | (start == 0 ? 4 : 0) |
+                                           (stop == w ? 8 : 0));
       r.parent = n;
-      if (border_node && (y == 0 || y == h - 1 || start == 0 || stop == w)) unite(runs, 0, n);
+      r.area = 0;
+      r.contact = 0;
       // link with overlapping runs of the previous row (two-pointer sweep)
       for (std::int32_t p = prev_begin; p < prev_end; ++p) {
         if (runs[p].x1 + reach < start) { prev_begin = p + 1; continue; }
         if (runs[p].x0 - reach > stop - 1) break;
         unite(runs, p, n);
       }
-      if (prev_begin > prev_end) prev_begin = prev_end;
       ++n;
       x = stop;
     }
@@ -244,10 +245,28 @@ bool extract_and_link(const std::uint64_t* bits, int words, int w, int h, bool i
     prev_end = n;
   }
   row_start[h] = n;
-  // flatten: every run points at its root
+  // flatten (every run points at its root) and gather the region statistics on the roots
   for (std::int32_t i = 0; i < n; ++i) runs[i].parent = find_root(runs, runs[i].parent);
+  for (std::int32_t i = 0; i < n; ++i) {
+    PortableVision::Run& r = runs[i];
+    PortableVision::Run& root = runs[r.parent];
+    const int len = r.x1 - r.x0 + 1;
+    root.area += len;
+    if (r.sides) {
+      root.contact += ((r.sides & 3) ? len : 0) + ((r.sides & 4) ? 1 : 0) + ((r.sides & 8) ? 1 : 0);
+      if (&root != &r) root.sides = static_cast<std::uint16_t>(root.sides | r.sides);
+    }
+  }
   n_runs = n;
   return true;
+}
+
+/// The run of row y containing x, or -1.
+inline std::int32_t run_at(const PortableVision::Run* runs, const std::int32_t* row_start, int x, int y) {
+  for (std::int32_t i = row_start[y]; i < row_start[y + 1]; ++i) {
+    if (runs[i].x0 <= x && x <= runs[i].x1) return i;
+  }
+  return -1;
 }
 
 inline void clear_bits(std::uint64_t* row, int x0, int x1) {  // inclusive range
@@ -306,7 +325,7 @@ std::size_t PortableVision::required_bytes(int w, int h, int max_runs) noexcept 
          align_up(static_cast<std::size_t>(h + 1) * sizeof(std::int32_t)) +
          align_up(3u * 3u * static_cast<std::size_t>(w)) +
          align_up(3u * static_cast<std::size_t>(w) * sizeof(std::int32_t)) +
-         align_up(samples * sizeof(std::uint32_t)) + 64;
+         align_up(samples * sizeof(std::uint32_t)) + align_up(2u * profile_bins(w, h) * sizeof(float)) + 64;
 }
 
 Status PortableVision::init(const CameraModel& cam, const VisionConfig& cfg, int max_width, int max_height,
@@ -339,6 +358,10 @@ Status PortableVision::init(const CameraModel& cam, const VisionConfig& cfg, int
   grad_ = reinterpret_cast<std::int32_t*>(base);
   base += align_up(3u * static_cast<std::size_t>(max_width) * sizeof(std::int32_t));
   hist_ = reinterpret_cast<std::uint32_t*>(base);
+  base += align_up(static_cast<std::size_t>(max_width / kSampleColStep + 1) * (max_height / kSampleRowStep + 1) *
+                   sizeof(std::uint32_t));
+  prof_ = reinterpret_cast<float*>(base);
+  prof_bins_ = profile_bins(max_width, max_height);
   n_runs_ = 0;
   target_root_ = -1;
   ready_ = true;
@@ -368,15 +391,33 @@ float PortableVision::estimate_threshold(const ImageView& f) noexcept {
   return t > tmin ? t : tmin;
 }
 
+/// Squared colour gradient of pixel x with neighbours clamped to the row (frame border = replicate).
+inline std::int32_t mag2_clamped(const std::uint8_t* r0, const std::uint8_t* r1, const std::uint8_t* r2, int x,
+                                 int w) {
+  const int xm = x > 0 ? x - 1 : 0, xp = x < w - 1 ? x + 1 : w - 1;
+  std::int32_t m2 = 0;
+  for (int c = 0; c < 3; ++c) {
+    const int a = 3 * xm + c, b = 3 * x + c, d = 3 * xp + c;
+    const int gx = (r0[d] - r0[a]) + 2 * (r1[d] - r1[a]) + (r2[d] - r2[a]);
+    const int gy = (r2[a] + 2 * r2[b] + r2[d]) - (r0[a] + 2 * r0[b] + r0[d]);
+    m2 += gx * gx + gy * gy;
+  }
+  return m2;
+}
+
 void PortableVision::edge_map(const ImageView& f, float threshold) noexcept {
+  // Edges everywhere, the frame border included (replicated neighbours), so that an object cut
+  // by the border stays separated from the background along the border rows too.
   const int w = f.width, h = f.height, words = cur_words_;
   const double t2d = static_cast<double>(threshold) * threshold;
   const std::int32_t t2 = t2d > 2.0e9 ? 2000000000 : static_cast<std::int32_t>(t2d);
-  std::memset(edges_, 0, static_cast<std::size_t>(words) * h * sizeof(std::uint64_t));
   RowSource src(f, rowbuf_);
   const int n_bytes = 3 * w;
-  for (int y = 1; y < h - 1; ++y) {
-    sobel_row(src.row(y - 1), src.row(y), src.row(y + 1), n_bytes, grad_);
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* r0 = src.row(y > 0 ? y - 1 : 0);
+    const std::uint8_t* r1 = src.row(y);
+    const std::uint8_t* r2 = src.row(y < h - 1 ? y + 1 : h - 1);
+    sobel_row(r0, r1, r2, n_bytes, grad_);
     std::uint64_t* out = edges_ + static_cast<std::size_t>(y) * words;
     const std::int32_t* g = grad_;
     for (int x0 = 0; x0 < w; x0 += 64) {
@@ -389,29 +430,61 @@ void PortableVision::edge_map(const ImageView& f, float threshold) noexcept {
       }
       out[x0 >> 6] = word;
     }
+    out[0] |= static_cast<std::uint64_t>(mag2_clamped(r0, r1, r2, 0, w) > t2);
+    out[(w - 1) >> 6] |= static_cast<std::uint64_t>(mag2_clamped(r0, r1, r2, w - 1, w) > t2) << ((w - 1) & 63);
   }
 }
 
-bool PortableVision::label_background(int w, int h) noexcept {
+bool PortableVision::label_background(int w, int h, const LaserSpot& spot, float sx, float sy) noexcept {
   // closing of the edge map into work_a_
   const std::size_t n = static_cast<std::size_t>(cur_words_) * h;
   std::memcpy(work_a_, edges_, n * sizeof(std::uint64_t));
+  if (spot.found) {  // ignore the spot's own outline (the raw edges_ keep it for the extents)
+    const float r = laser_clear_radius(spot);
+    const int ya = std::max(0, static_cast<int>(std::floor(spot.y - r)));
+    const int yb = std::min(h - 1, static_cast<int>(std::ceil(spot.y + r)));
+    const int xa = std::max(0, static_cast<int>(std::floor(spot.x - r)));
+    const int xb = std::min(w - 1, static_cast<int>(std::ceil(spot.x + r)));
+    for (int y = ya; y <= yb; ++y) {
+      std::uint64_t* row = work_a_ + static_cast<std::size_t>(y) * cur_words_;
+      const float dy = static_cast<float>(y) - spot.y;
+      for (int x = xa; x <= xb; ++x) {
+        const float dx = static_cast<float>(x) - spot.x;
+        if (dx * dx + dy * dy <= r * r) row[x >> 6] &= ~(std::uint64_t{1} << (x & 63));
+      }
+    }
+  }
   const std::uint64_t lm = last_word_mask(w);
   morph<true>(work_a_, work_b_, cur_words_, h, cfg_.close_radius_px, lm);
   morph<false>(work_a_, work_b_, cur_words_, h, cfg_.close_radius_px, lm);
-  // background: 4-connected non-edge runs reaching the border (virtual run 0)
-  if (!extract_and_link(work_a_, cur_words_, w, h, /*invert=*/true, /*diag=*/false, /*border_node=*/true,
-                        runs_, row_start_, max_runs_, n_runs_))
+  // non-edge regions, 4-connected
+  if (!extract_and_link(work_a_, cur_words_, w, h, /*invert=*/true, /*diag=*/false, runs_, row_start_, max_runs_,
+                        n_runs_))
     return false;
-  // foreground = all pixels minus background runs, then opened
+  // the region under the seed is kept when it looks like an object cut by the frame border
+  std::int32_t keep = -1;
+  const int ix = static_cast<int>(std::lround(sx)), iy = static_cast<int>(std::lround(sy));
+  if (iy >= 0 && iy < h && ix >= 0 && ix < w) {
+    const std::int32_t i = run_at(runs_, row_start_, ix, iy);
+    if (i >= 0) {
+      const Run& root = runs_[runs_[i].parent];
+      const unsigned sides = root.sides;
+      const bool one_side = sides != 0 && (sides & (sides - 1)) == 0;
+      const int side_len = (sides & 3) ? w : h;
+      if (one_side && root.contact <= cfg_.cut_object_max_fraction * side_len &&
+          root.area <= cfg_.cut_object_max_fraction * static_cast<float>(w) * h)
+        keep = runs_[i].parent;
+    }
+  }
+  // foreground = all pixels minus the background regions, then opened
   for (int y = 0; y < h; ++y) {
     std::uint64_t* row = work_a_ + static_cast<std::size_t>(y) * cur_words_;
     for (int i = 0; i < cur_words_; ++i) row[i] = kOnes;
     row[cur_words_ - 1] = lm;
   }
-  const std::int32_t border = runs_[0].parent;
-  for (std::int32_t i = 1; i < n_runs_; ++i) {
-    if (runs_[i].parent == border) {
+  for (std::int32_t i = 0; i < n_runs_; ++i) {
+    const std::int32_t root = runs_[i].parent;
+    if (runs_[root].sides != 0 && root != keep) {
       clear_bits(work_a_ + static_cast<std::size_t>(runs_[i].y) * cur_words_, runs_[i].x0, runs_[i].x1);
     }
   }
@@ -421,17 +494,16 @@ bool PortableVision::label_background(int w, int h) noexcept {
 }
 
 bool PortableVision::label_foreground(int w, int h) noexcept {
-  return extract_and_link(work_a_, cur_words_, w, h, /*invert=*/false, /*diag=*/true, /*border_node=*/false,
-                          runs_, row_start_, max_runs_, n_runs_);
+  return extract_and_link(work_a_, cur_words_, w, h, /*invert=*/false, /*diag=*/true, runs_, row_start_, max_runs_,
+                          n_runs_);
 }
 
 std::int32_t PortableVision::pick_target(int w, int h, float sx, float sy) noexcept {
   const int iy = static_cast<int>(std::lround(sy));
   const int ix = static_cast<int>(std::lround(sx));
   if (iy >= 0 && iy < h) {
-    for (std::int32_t i = row_start_[iy]; i < row_start_[iy + 1]; ++i) {
-      if (runs_[i].x0 <= ix && ix <= runs_[i].x1) return runs_[i].parent;
-    }
+    const std::int32_t i = run_at(runs_, row_start_, ix, iy);
+    if (i >= 0) return runs_[i].parent;
   }
   // nearest region within the search radius
   const float diag = std::sqrt(static_cast<float>(w) * w + static_cast<float>(h) * h);
@@ -503,6 +575,62 @@ void PortableVision::measure_target(std::int32_t root, int w, int h, float dista
       iu0 = std::min(iu0, pu); iu1 = std::max(iu1, pu); iv0 = std::min(iv0, pv); iv1 = std::max(iv1, pv);
     }
   }
+  // Robust outer extents: ignore thin stubs at the ends of the profile along each axis (the
+  // remains of a table edge or shadow line joined to the outline), i.e. profile bins holding less
+  // than extent_profile_fraction of the fullest bin.
+  if (cfg_.extent_profile_fraction > 0.0f) {
+    const int nbu = std::min(prof_bins_ - 2, static_cast<int>(ou1 - ou0) + 1);
+    const int nbv = std::min(prof_bins_ - 2, static_cast<int>(ov1 - ov0) + 1);
+    float* pu_ = prof_;
+    float* pv_ = prof_ + prof_bins_;
+    std::fill(pu_, pu_ + nbu + 2, 0.0f);
+    std::fill(pv_, pv_ + nbv + 2, 0.0f);
+    auto spread = [](float* d, int nb, double a, double b, float len) {
+      if (a > b) std::swap(a, b);
+      int ba = static_cast<int>(a), bb = static_cast<int>(b);
+      ba = ba < 0 ? 0 : (ba > nb ? nb : ba);
+      bb = bb < 0 ? 0 : (bb > nb ? nb : bb);
+      const float dens = len / static_cast<float>(bb - ba + 1);
+      d[ba] += dens;
+      d[bb + 1] -= dens;
+    };
+    for (std::int32_t i = 0; i < n_runs_; ++i) {
+      const Run& r = runs_[i];
+      if (r.parent != root) continue;
+      double a0, b0, a1, b1;
+      project(r.x0, r.y, a0, b0);
+      project(r.x1, r.y, a1, b1);
+      const float len = static_cast<float>(r.x1 - r.x0 + 1);
+      spread(pu_, nbu, a0 - ou0, a1 - ou0, len);
+      spread(pv_, nbv, b0 - ov0, b1 - ov0, len);
+    }
+    auto robust = [&](float* d, int nb, double& lo_t, double& hi_t, double base) {
+      float acc = 0.0f, peak = 0.0f;
+      for (int b = 0; b <= nb; ++b) { acc += d[b]; d[b] = acc; peak = std::max(peak, acc); }
+      const float thr = cfg_.extent_profile_fraction * peak;
+      int lo = 0, hi = nb;
+      while (lo < nb && d[lo] < thr) ++lo;
+      while (hi > lo && d[hi] < thr) --hi;
+      lo_t = base + lo;
+      hi_t = base + hi + 1.0;
+    };
+    double ulo, uhi, vlo, vhi;
+    robust(pu_, nbu, ulo, uhi, ou0);
+    robust(pv_, nbv, vlo, vhi, ov0);
+    double nu0 = 1e30, nu1 = -1e30, nv0 = 1e30, nv1 = -1e30;
+    for (std::int32_t i = 0; i < n_runs_; ++i) {
+      const Run& r = runs_[i];
+      if (r.parent != root) continue;
+      for (int x : {static_cast<int>(r.x0), static_cast<int>(r.x1)}) {
+        double pu, pv;
+        project(x, r.y, pu, pv);
+        if (pu >= ulo && pu < uhi) { nu0 = std::min(nu0, pu); nu1 = std::max(nu1, pu); }
+        if (pv >= vlo && pv < vhi) { nv0 = std::min(nv0, pv); nv1 = std::max(nv1, pv); }
+      }
+    }
+    if (nu1 >= nu0) { ou0 = nu0; ou1 = nu1; }
+    if (nv1 >= nv0) { ov0 = nv0; ov1 = nv1; }
+  }
   // A pixel-centre extent misses about one pixel footprint along the axis direction.
   const double cu = std::max(std::fabs(u.x()), std::fabs(u.y()));
   double long_px = ou1 - ou0 + cu;
@@ -555,7 +683,7 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
   const float threshold = estimate_threshold(f);
   m.edge_threshold = threshold;
   edge_map(f, threshold);
-  if (!label_background(f.width, f.height) || !label_foreground(f.width, f.height)) {
+  if (!label_background(f.width, f.height, spot, m.seed_x, m.seed_y) || !label_foreground(f.width, f.height)) {
     m.reason = Reason::TooComplex;
     n_runs_ = 0;
     return m;

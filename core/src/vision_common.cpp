@@ -12,6 +12,8 @@ Status VisionConfig::validate() const noexcept {
     return Status::InvalidArgument;
   if (min_region_px < 1) return Status::InvalidArgument;
   if (!(max_region_fraction > 0.0f && max_region_fraction <= 1.0f)) return Status::InvalidArgument;
+  if (!(cut_object_max_fraction >= 0.0f && cut_object_max_fraction <= 1.0f)) return Status::InvalidArgument;
+  if (!(extent_profile_fraction >= 0.0f && extent_profile_fraction < 1.0f)) return Status::InvalidArgument;
   if (!(seed_search_radius >= 0.0f && seed_search_radius <= 1.0f)) return Status::InvalidArgument;
   if (laser_min_excess < 1 || laser_max_pixels < 1) return Status::InvalidArgument;
   if (!(laser_search_fraction > 0.0f && laser_search_fraction <= 1.0f)) return Status::InvalidArgument;
@@ -70,12 +72,13 @@ LaserSpot find_laser_spot(const ImageView& f, const VisionConfig& cfg, float aro
   // pass 2, full resolution around the peak: weighted centroid
   constexpr int kRadius = 12;
   double sx = 0.0, sy = 0.0, sw = 0.0;
-  int n = 0;
+  int n = 0, n_red = 0;
   for (int y = clampi(by - kRadius, 0, f.height - 1); y <= clampi(by + kRadius, 0, f.height - 1); ++y) {
     const int xa = clampi(bx - kRadius, 0, f.width - 1), xb = clampi(bx + kRadius, 0, f.width - 1);
     const std::uint8_t* p = f.pixel(xa, y);
     for (int x = xa; x <= xb; ++x, p += f.pixel_stride) {
       const int e = excess_at(p);
+      if (e >= min_excess) ++n_red;
       if (e < thr) continue;
       const double wgt = static_cast<double>(e - thr + 1);
       sx += wgt * x;
@@ -88,8 +91,16 @@ LaserSpot find_laser_spot(const ImageView& f, const VisionConfig& cfg, float aro
   spot.found = true;
   spot.x = static_cast<float>(sx / sw);
   spot.y = static_cast<float>(sy / sw);
-  spot.pixels = n;
+  spot.pixels = n_red;
   return spot;
+}
+
+float laser_clear_radius(const LaserSpot& spot) noexcept {
+  if (!spot.found) return 0.0f;
+  // The spot's outline (the steep flank of its bright core and halo) reaches about twice the
+  // radius of its red pixels.
+  const float r = 2.2f * std::sqrt(static_cast<float>(spot.pixels) / 3.14159265f) + 2.0f;
+  return r < 12.0f ? r : 12.0f;
 }
 
 }  // namespace cvs

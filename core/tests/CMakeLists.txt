@@ -11,4 +11,8 @@ foreach(src ${CVS_TEST_SOURCES})
   target_link_libraries(${name} PRIVATE cvs_test_main cvs::core)
   target_compile_definitions(${name} PRIVATE CVS_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
   add_test(NAME core.${name} COMMAND ${name})
+  if(name STREQUAL "test_vision" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang" AND NOT APPLE)
+    # count every malloc of the executable (the static core included) to prove "no heap per frame"
+    target_link_options(${name} PRIVATE -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)
+  endif()
 endforeach()

@@ -169,6 +169,8 @@ class VisionParams:
     min_region_px: int = field(default=24, metadata=_num(1, 1_000_000))
     max_region_fraction: float = field(default=0.85, metadata=_num(0.0, 1.0, lo_open=True))
     seed_search_radius: float = field(default=0.06, metadata=_num(0.0, 1.0))
+    cut_object_max_fraction: float = field(default=0.5, metadata=_num(0.0, 1.0))
+    extent_profile_fraction: float = field(default=0.05, metadata=_num(0.0, 0.9))
     laser_enabled: bool = True
     laser_min_red: int = field(default=150, metadata=_num(0, 255))
     laser_min_excess: int = field(default=70, metadata=_num(1, 255))

@@ -123,7 +123,8 @@ def _core_vision_config(cfg: Config) -> Any:
     v = cfg.vision
     c = _core.VisionConfig()
     for name in ("edge_threshold_min", "edge_noise_factor", "close_radius_px", "open_radius_px",
-                 "min_region_px", "max_region_fraction", "seed_search_radius", "laser_enabled",
+                 "min_region_px", "max_region_fraction", "seed_search_radius", "cut_object_max_fraction",
+                 "extent_profile_fraction", "laser_enabled",
                  "laser_min_red", "laser_min_excess", "laser_max_pixels", "laser_search_fraction",
                  "subpixel_extents", "distance_min_m", "distance_max_m"):
         setattr(c, name, getattr(v, name))

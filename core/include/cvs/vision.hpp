@@ -41,9 +41,12 @@ struct LaserSpot {
   bool found;
   float x;
   float y;
-  int pixels;
+  int pixels;  ///< red pixels of the spot (excess at least laser_min_excess) near its peak
 };
 LaserSpot find_laser_spot(const ImageView& frame, const VisionConfig& cfg, float around_x, float around_y) noexcept;
+/// Radius [px] of the disc around a found spot whose edges are ignored: the spot's own outline
+/// is not object structure, and ignoring it joins the spot to the region it lies on.
+float laser_clear_radius(const LaserSpot& spot) noexcept;
 
 // ---------------------------------------------------------------------------------------------
 // Portable backend: fused row kernels over bit-packed maps and run-length regions. No OpenCV,
@@ -76,15 +79,17 @@ class PortableVision final : public VisionEngine {
     std::int16_t x0;  ///< first pixel
     std::int16_t x1;  ///< last pixel (inclusive)
     std::int16_t y;
-    std::int16_t pad;
+    std::uint16_t sides;  ///< frame sides the run's region touches (1 top, 2 bottom, 4 left, 8 right)
     std::int32_t parent;  ///< union-find link
+    std::int32_t area;    ///< pixels of the region (valid on roots after labelling)
+    std::int32_t contact; ///< border pixels of the region (valid on roots)
   };
 
  private:
   // stages (portable/*.cpp)
   float estimate_threshold(const ImageView& f) noexcept;
   void edge_map(const ImageView& f, float threshold) noexcept;
-  bool label_background(int w, int h) noexcept;   // non-edge runs touching the border
+  bool label_background(int w, int h, const LaserSpot& spot, float sx, float sy) noexcept;  // non-edge regions reaching the border
   bool label_foreground(int w, int h) noexcept;   // runs of the opened foreground
   std::int32_t pick_target(int w, int h, float sx, float sy) noexcept;
   void measure_target(std::int32_t root, int w, int h, float distance_m, Measurement& m) noexcept;
@@ -104,7 +109,9 @@ class PortableVision final : public VisionEngine {
   std::int32_t target_root_ = -1;
   std::uint8_t* rowbuf_ = nullptr;    // 3 gathered rows for strided frames
   std::int32_t* grad_ = nullptr;      // one row of per-byte squared gradients
-  std::uint32_t* hist_ = nullptr;     // threshold histogram
+  std::uint32_t* hist_ = nullptr;     // threshold samples
+  float* prof_ = nullptr;             // two extent profiles
+  int prof_bins_ = 0;
 };
 
 #if defined(CVS_HAVE_OPENCV)

@@ -20,6 +20,10 @@ struct VisionConfig {
   int open_radius_px = 2;   ///< opening of the filled regions: removes lines thinner than 2r+1
   int min_region_px = 24;   ///< smallest target region [pixels]
   float max_region_fraction = 0.85f;  ///< a region covering more of the frame is rejected
+  /// A non-edge region under the seed that reaches the frame border on one side only, over at
+  /// most this fraction of that side, and covers at most this fraction of the frame, is an object
+  /// cut by the border (a tall bottle at 30 cm), not background.
+  float cut_object_max_fraction = 0.5f;
   /// When the seed falls outside every region, take the nearest one within this radius,
   /// as a fraction of the image diagonal.
   float seed_search_radius = 0.06f;
@@ -30,7 +34,10 @@ struct VisionConfig {
   int laser_max_pixels = 900;          ///< more candidate pixels than this means a red object, not a spot
   float laser_search_fraction = 0.6f;  ///< search window (fraction of width and height) around the aim point
   // --- geometry ------------------------------------------------------------------------------
-  bool subpixel_extents = true;  ///< average the outer and inner boundary of the edge band
+  bool subpixel_extents = true;
+  /// Outer extents ignore the ends of the region's profile along each axis that hold less than
+  /// this fraction of its fullest bin (thin stubs of table edges or shadows); 0 disables.
+  float extent_profile_fraction = 0.05f;  ///< average the outer and inner boundary of the edge band
   float distance_min_m = 0.03f;  ///< SRF04 range: 3 cm ...
   float distance_max_m = 3.0f;   ///< ... to 3 m
 

@@ -81,15 +81,11 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   if (spot.found) { m.seed_x = spot.x; m.seed_y = spot.y; m.seed_source = SeedSource::Laser; }
   else { m.seed_x = ax; m.seed_y = ay; m.seed_source = aim ? SeedSource::Aim : SeedSource::Centre; }
 
-  // colour gradient: squared magnitude summed over B, G, R; the frame border carries no edge
-  cv::Sobel(img, gx_, CV_32F, 1, 0, 3);
-  cv::Sobel(img, gy_, CV_32F, 0, 1, 3);
+  // colour gradient: squared magnitude summed over B, G, R; replicated border
+  cv::Sobel(img, gx_, CV_32F, 1, 0, 3, 1.0, 0.0, cv::BORDER_REPLICATE);
+  cv::Sobel(img, gy_, CV_32F, 0, 1, 3, 1.0, 0.0, cv::BORDER_REPLICATE);
   cv::Mat sq = gx_.mul(gx_) + gy_.mul(gy_);
   cv::transform(sq, mag2_, cv::Matx13f(1.f, 1.f, 1.f));  // sum of channels
-  mag2_.row(0).setTo(0);
-  mag2_.row(h - 1).setTo(0);
-  mag2_.col(0).setTo(0);
-  mag2_.col(w - 1).setTo(0);
 
   // threshold from the median gradient on the sparse grid (rows 1, 9, ...; every 4th pixel)
   float threshold = cfg_.edge_threshold_min;
@@ -109,20 +105,48 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   const double t2 = static_cast<double>(static_cast<std::int64_t>(static_cast<double>(threshold) * threshold));
   cv::threshold(mag2_, edges_, t2, 1.0, cv::THRESH_BINARY);
   edges_.convertTo(edges_, CV_8U);
+  cv::Mat cleared = edges_.clone();  // edges_ stays raw for the inner extents
+  if (spot.found) {  // ignore the spot's own outline
+    const float r = laser_clear_radius(spot);
+    const int ya = std::max(0, static_cast<int>(std::floor(spot.y - r)));
+    const int yb = std::min(h - 1, static_cast<int>(std::ceil(spot.y + r)));
+    const int xa = std::max(0, static_cast<int>(std::floor(spot.x - r)));
+    const int xb = std::min(w - 1, static_cast<int>(std::ceil(spot.x + r)));
+    for (int y = ya; y <= yb; ++y)
+      for (int x = xa; x <= xb; ++x) {
+        const float dx = static_cast<float>(x) - spot.x, dy = static_cast<float>(y) - spot.y;
+        if (dx * dx + dy * dy <= r * r) cleared.at<std::uint8_t>(y, x) = 0;
+      }
+  }
 
   // closing, then the background: non-edge 4-connected components that reach the border
-  if (cfg_.close_radius_px > 0) cv::morphologyEx(edges_, closed_, cv::MORPH_CLOSE, rect_kernel(cfg_.close_radius_px));
-  else edges_.copyTo(closed_);
+  if (cfg_.close_radius_px > 0) cv::morphologyEx(cleared, closed_, cv::MORPH_CLOSE, rect_kernel(cfg_.close_radius_px));
+  else cleared.copyTo(closed_);
   cv::Mat non_edge = closed_ == 0;
-  const int n_bg = cv::connectedComponents(non_edge, labels_, 4, CV_32S);
-  std::vector<std::uint8_t> touches(static_cast<std::size_t>(n_bg), 0);
+  const int n_bg = cv::connectedComponentsWithStats(non_edge, labels_, stats_, centroids_, 4, CV_32S);
+  std::vector<std::uint8_t> touches(static_cast<std::size_t>(n_bg), 0);  // sides: 1 top 2 bottom 4 left 8 right
+  std::vector<int> contact(static_cast<std::size_t>(n_bg), 0);
   for (int x = 0; x < w; ++x) {
-    touches[static_cast<std::size_t>(labels_.at<int>(0, x))] = 1;
-    touches[static_cast<std::size_t>(labels_.at<int>(h - 1, x))] = 1;
+    const int a = labels_.at<int>(0, x), b = labels_.at<int>(h - 1, x);
+    touches[static_cast<std::size_t>(a)] |= 1; ++contact[static_cast<std::size_t>(a)];
+    touches[static_cast<std::size_t>(b)] |= 2; ++contact[static_cast<std::size_t>(b)];
   }
   for (int y = 0; y < h; ++y) {
-    touches[static_cast<std::size_t>(labels_.at<int>(y, 0))] = 1;
-    touches[static_cast<std::size_t>(labels_.at<int>(y, w - 1))] = 1;
+    const int a = labels_.at<int>(y, 0), b = labels_.at<int>(y, w - 1);
+    touches[static_cast<std::size_t>(a)] |= 4; ++contact[static_cast<std::size_t>(a)];
+    touches[static_cast<std::size_t>(b)] |= 8; ++contact[static_cast<std::size_t>(b)];
+  }
+  {  // an object cut by the frame border under the seed is not background
+    const int sx = static_cast<int>(std::lround(m.seed_x)), sy = static_cast<int>(std::lround(m.seed_y));
+    if (sx >= 0 && sx < w && sy >= 0 && sy < h) {
+      const int l = labels_.at<int>(sy, sx);
+      const unsigned sides = touches[static_cast<std::size_t>(l)];
+      const bool one_side = l > 0 && sides != 0 && (sides & (sides - 1)) == 0;
+      const int side_len = (sides & 3) ? w : h;
+      if (one_side && contact[static_cast<std::size_t>(l)] <= cfg_.cut_object_max_fraction * side_len &&
+          stats_.at<int>(l, cv::CC_STAT_AREA) <= cfg_.cut_object_max_fraction * static_cast<float>(w) * h)
+        touches[static_cast<std::size_t>(l)] = 0;
+    }
   }
   fg_.create(h, w, CV_8U);
   for (int y = 0; y < h; ++y) {
@@ -195,6 +219,43 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   };
   double olu, olv, ilu = 0, ilv = 0;
   extents(target_, olu, olv);
+  if (cfg_.extent_profile_fraction > 0.0f) {
+    // robust outer extents: profile bins of the region's pixels along each axis
+    std::vector<cv::Point> pts;
+    cv::findNonZero(target_, pts);
+    double u0 = 1e30, v0 = 1e30;
+    for (const cv::Point& p : pts) {
+      u0 = std::min(u0, (p.x - mx) * ux + (p.y - my) * uy);
+      v0 = std::min(v0, (p.x - mx) * vx + (p.y - my) * vy);
+    }
+    std::vector<float> hu(static_cast<std::size_t>(olu) + 3, 0.f), hv(static_cast<std::size_t>(olv) + 3, 0.f);
+    for (const cv::Point& p : pts) {
+      hu[std::min(hu.size() - 1, static_cast<std::size_t>((p.x - mx) * ux + (p.y - my) * uy - u0))] += 1.f;
+      hv[std::min(hv.size() - 1, static_cast<std::size_t>((p.x - mx) * vx + (p.y - my) * vy - v0))] += 1.f;
+    }
+    auto range = [&](const std::vector<float>& hh, double base, double& lo_t, double& hi_t) {
+      const float thr = cfg_.extent_profile_fraction * *std::max_element(hh.begin(), hh.end());
+      std::size_t lo = 0, hi = hh.size() - 1;
+      while (lo < hh.size() - 1 && hh[lo] < thr) ++lo;
+      while (hi > lo && hh[hi] < thr) --hi;
+      lo_t = base + static_cast<double>(lo);
+      hi_t = base + static_cast<double>(hi) + 1.0;
+    };
+    double ulo, uhi, vlo, vhi;
+    range(hu, u0, ulo, uhi);
+    range(hv, v0, vlo, vhi);
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(target_, contours, cv::RETR_LIST, cv::CHAIN_APPROX_NONE);
+    double a0 = 1e30, a1 = -1e30, b0 = 1e30, b1 = -1e30;
+    for (const auto& cnt : contours)
+      for (const cv::Point& p : cnt) {
+        const double pu = (p.x - mx) * ux + (p.y - my) * uy, pv = (p.x - mx) * vx + (p.y - my) * vy;
+        if (pu >= ulo && pu < uhi) { a0 = std::min(a0, pu); a1 = std::max(a1, pu); }
+        if (pv >= vlo && pv < vhi) { b0 = std::min(b0, pv); b1 = std::max(b1, pv); }
+      }
+    if (a1 >= a0) olu = a1 - a0;
+    if (b1 >= b0) olv = b1 - b0;
+  }
   cv::Mat inner = target_ & (edges_ == 0);
   const bool have_inner = cv::countNonZero(inner) > 0 && extents(inner, ilu, ilv);
   const double cu = std::max(std::fabs(ux), std::fabs(uy));

@@ -1,0 +1,228 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <new>
+#include <vector>
+
+#include "cvs/vision.hpp"
+#include "synthetic.hpp"
+
+// ---- allocation counting: every malloc/new in this executable, the static core included ------
+static long g_allocs = 0;
+extern "C" {
+void* __real_malloc(std::size_t);
+void* __real_calloc(std::size_t, std::size_t);
+void* __real_realloc(void*, std::size_t);
+void* __wrap_malloc(std::size_t n) { ++g_allocs; return __real_malloc(n); }
+void* __wrap_calloc(std::size_t a, std::size_t b) { ++g_allocs; return __real_calloc(a, b); }
+void* __wrap_realloc(void* p, std::size_t n) { ++g_allocs; return __real_realloc(p, n); }
+}
+void* operator new(std::size_t n) { ++g_allocs; if (void* p = std::malloc(n)) return p; throw std::bad_alloc(); }
+void* operator new[](std::size_t n) { ++g_allocs; if (void* p = std::malloc(n)) return p; throw std::bad_alloc(); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace {
+
+struct Portable {
+  std::vector<std::uint8_t> arena;
+  cvs::PortableVision v;
+  explicit Portable(int w = 640, int h = 480, cvs::VisionConfig cfg = {}, int runs = 0) {
+    cvs::CameraModel cam{w, h, 554.3f * w / 640.f, 554.3f * w / 640.f, (w - 1) / 2.f, (h - 1) / 2.f};
+    if (runs == 0) runs = cvs::PortableVision::default_max_runs(w, h);
+    arena.resize(cvs::PortableVision::required_bytes(w, h, runs));
+    REQUIRE(v.init(cam, cfg, w, h, runs, arena.data(), arena.size()) == cvs::Status::Ok);
+  }
+};
+
+cvs::ImageView packed(const std::vector<std::uint8_t>& img, int w, int h) {
+  return cvs::ImageView::packed(img.data(), w, h);
+}
+
+}  // namespace
+
+TEST_CASE("sizes of known rectangles and ellipses in pixels and metres") {
+  Portable p;
+  struct Case { double l, s, a; bool ell; };
+  const Case cases[] = {{200, 60, 0.0, false}, {300, 25, 0.0, false}, {150, 80, 0.5, false},
+                        {120, 120, 0.0, true}, {90, 40, 1.2, true},   {30, 18, 0.0, false}};
+  for (const Case& c : cases) {
+    cvs_test::Scene s;
+    s.long_px = c.l; s.short_px = c.s; s.angle_rad = c.a; s.ellipse = c.ell;
+    const auto img = cvs_test::render(s);
+    const cvs::Measurement m = p.v.measure(packed(img, s.w, s.h), 0.4f, nullptr);
+    CAPTURE(c.l); CAPTURE(c.s); CAPTURE(c.a);
+    REQUIRE(m.found);
+    CHECK(m.seed_source == cvs::SeedSource::Laser);
+    CHECK(m.long_px == doctest::Approx(c.l).epsilon(0.02));
+    CHECK(m.short_px == doctest::Approx(c.s).epsilon(0.04));
+    CHECK(m.long_m == doctest::Approx(c.l * 0.4 / 554.3).epsilon(0.02));
+    if (!c.ell || c.l != c.s) {
+      const double da = std::remainder(m.angle_rad - c.a, M_PI);
+      CHECK(std::fabs(da) < 0.03);
+    }
+    CHECK_FALSE(m.truncated);
+  }
+}
+
+TEST_CASE("the per-frame call allocates nothing") {
+  Portable p;
+  cvs_test::Scene s;
+  const auto img = cvs_test::render(s);
+  const cvs::ImageView v = packed(img, s.w, s.h);
+  (void)p.v.measure(v, 0.3f, nullptr);
+  const long before = g_allocs;
+  for (int i = 0; i < 5; ++i) REQUIRE(p.v.measure(v, 0.3f, nullptr).found);
+  CHECK(g_allocs == before);
+}
+
+TEST_CASE("strided views measure exactly like packed frames") {
+  Portable p;
+  cvs_test::Scene s;
+  s.angle_rad = 0.3;
+  const auto img = cvs_test::render(s);
+  const cvs::Measurement a = p.v.measure(packed(img, s.w, s.h), 0.3f, nullptr);
+  // the same pixels as RGBX (pixel stride 4) with reversed channel order (channel stride -1)
+  std::vector<std::uint8_t> rgbx(static_cast<std::size_t>(s.w) * s.h * 4 + 16);
+  for (int i = 0; i < s.w * s.h; ++i) {
+    rgbx[4 * i + 0] = img[3 * i + 2];
+    rgbx[4 * i + 1] = img[3 * i + 1];
+    rgbx[4 * i + 2] = img[3 * i + 0];
+    rgbx[4 * i + 3] = 7;
+  }
+  cvs::ImageView v{rgbx.data() + 2, s.w, s.h, 4 * s.w, 4, -1};
+  const cvs::Measurement b = p.v.measure(v, 0.3f, nullptr);
+  REQUIRE(b.found);
+  CHECK(a.short_px == b.short_px);
+  CHECK(a.long_px == b.long_px);
+  CHECK(a.angle_rad == b.angle_rad);
+  CHECK(a.area_px == b.area_px);
+}
+
+#if defined(CVS_HAVE_OPENCV)
+TEST_CASE("portable and opencv backends agree (each is the other's oracle)") {
+  Portable p;
+  cvs::CameraModel cam{640, 480, 554.3f, 554.3f, 319.5f, 239.5f};
+  std::unique_ptr<cvs::VisionEngine> cv(cvs::make_opencv_vision(cam, cvs::VisionConfig{}));
+  REQUIRE(cv);
+  std::vector<std::uint8_t> ma(640 * 480), mb(640 * 480);
+  for (unsigned seed = 1; seed <= 6; ++seed) {
+    cvs_test::Scene s;
+    s.seed = seed;
+    s.long_px = 60 + 40 * seed; s.short_px = 14 + 9 * seed; s.angle_rad = 0.4 * seed;
+    s.ellipse = seed % 2;
+    s.horizon = 0.55;
+    s.noise = 1.0 + seed;
+    const auto img = cvs_test::render(s);
+    const cvs::Measurement a = p.v.measure(packed(img, 640, 480), 0.35f, nullptr);
+    const cvs::Measurement b = cv->measure(packed(img, 640, 480), 0.35f, nullptr);
+    CAPTURE(seed);
+    REQUIRE(a.found == b.found);
+    CHECK(a.edge_threshold == doctest::Approx(b.edge_threshold).epsilon(1e-5));
+    CHECK(a.area_px == b.area_px);
+    // the robust-extent profiles are binned per run here and per pixel there: within half a pixel
+    CHECK(std::fabs(a.long_px - b.long_px) < 0.5);
+    CHECK(std::fabs(a.short_px - b.short_px) < 0.5);
+    CHECK(a.angle_rad == doctest::Approx(b.angle_rad).epsilon(1e-4));
+    REQUIRE(p.v.target_mask(ma.data(), 640, 480, 640));
+    REQUIRE(cv->target_mask(mb.data(), 640, 480, 640));
+    CHECK(std::memcmp(ma.data(), mb.data(), ma.size()) == 0);
+  }
+}
+#endif
+
+TEST_CASE("bad input gives a status or a reason, never a crash") {
+  Portable p(320, 240);
+  cvs_test::Scene s;
+  const auto img = cvs_test::render(s);  // 640x480: larger than the 320x240 workspace
+  CHECK(p.v.measure(packed(img, 640, 480), 0.3f, nullptr).reason == cvs::Reason::FrameTooLarge);
+  CHECK(p.v.measure(cvs::ImageView{}, 0.3f, nullptr).reason == cvs::Reason::InvalidFrame);
+  const cvs::ImageView small = packed(img, 320, 240);  // the top-left quarter (a valid view)
+  CHECK(p.v.measure(small, NAN, nullptr).reason == cvs::Reason::InvalidDistance);
+  CHECK(p.v.measure(small, -0.3f, nullptr).reason == cvs::Reason::InvalidDistance);
+  CHECK(p.v.measure(small, 0.0f, nullptr).reason == cvs::Reason::InvalidDistance);
+  CHECK(p.v.measure(small, 40.0f, nullptr).reason == cvs::Reason::InvalidDistance);
+  CHECK_FALSE(p.v.measure(small, 40.0f, nullptr).found);
+}
+
+TEST_CASE("set-up rejects bad workspaces and configurations") {
+  cvs::PortableVision v;
+  cvs::CameraModel cam;
+  std::vector<std::uint8_t> arena(1024);
+  CHECK(v.init(cam, cvs::VisionConfig{}, 640, 480, 4096, arena.data(), arena.size()) == cvs::Status::NoMemory);
+  cvs::VisionConfig bad;
+  bad.distance_min_m = 2.0f;
+  bad.distance_max_m = 1.0f;
+  CHECK(v.init(cam, bad, 64, 64, 4096, arena.data(), arena.size()) == cvs::Status::InvalidArgument);
+  cam.fx = -1.0f;
+  CHECK(v.init(cam, cvs::VisionConfig{}, 64, 64, 4096, arena.data(), arena.size()) == cvs::Status::InvalidArgument);
+  // not initialised: measure reports it
+  std::vector<std::uint8_t> img(64 * 64 * 3, 100);
+  CHECK(v.measure(cvs::ImageView::packed(img.data(), 64, 64), 0.3f, nullptr).reason == cvs::Reason::NotInitialised);
+}
+
+TEST_CASE("run capacity exhausted by extreme texture is reported as too complex") {
+  Portable p(320, 240, cvs::VisionConfig{}, 64);
+  std::vector<std::uint8_t> img(320 * 240 * 3);
+  std::mt19937 rng(3);
+  for (auto& b : img) b = static_cast<std::uint8_t>(rng() & 0xff);
+  cvs::VisionConfig cfg;
+  const cvs::Measurement m = p.v.measure(cvs::ImageView::packed(img.data(), 320, 240), 0.3f, nullptr);
+  CHECK_FALSE(m.found);
+  CHECK(m.reason == cvs::Reason::TooComplex);
+}
+
+TEST_CASE("the seed: laser spot, else aim point, else centre; a miss picks the nearest region") {
+  Portable p;
+  cvs_test::Scene s;
+  s.cx = 200; s.cy = 200; s.long_px = 120; s.short_px = 50;
+  s.laser_x = 205; s.laser_y = 195;
+  auto img = cvs_test::render(s);
+  cvs::Measurement m = p.v.measure(packed(img, s.w, s.h), 0.3f, nullptr);
+  REQUIRE(m.found);
+  CHECK(m.seed_source == cvs::SeedSource::Laser);
+  CHECK(m.seed_x == doctest::Approx(205).epsilon(0.01));
+  CHECK(m.seed_y == doctest::Approx(195).epsilon(0.01));
+  s.laser = false;
+  img = cvs_test::render(s);
+  m = p.v.measure(packed(img, s.w, s.h), 0.3f, nullptr);
+  CHECK_FALSE(m.found);  // the centre (319.5, 239.5) is far from the object
+  const cvs::AimPoint aim{190, 205};
+  m = p.v.measure(packed(img, s.w, s.h), 0.3f, &aim);
+  CHECK(m.found);
+  CHECK(m.seed_source == cvs::SeedSource::Aim);
+  const cvs::AimPoint near{200, 240};  // 15 px below the object's lower edge
+  m = p.v.measure(packed(img, s.w, s.h), 0.3f, &near);
+  CHECK(m.found);
+  CHECK(m.long_px == doctest::Approx(120).epsilon(0.03));
+}
+
+TEST_CASE("a red object is not mistaken for the laser spot") {
+  Portable p;
+  cvs_test::Scene s;
+  s.obj[0] = 30; s.obj[1] = 40; s.obj[2] = 210;  // red object, no spot
+  s.laser = false;
+  s.cx = 330; s.cy = 250;
+  const auto img = cvs_test::render(s);
+  const cvs::Measurement m = p.v.measure(packed(img, s.w, s.h), 0.3f, nullptr);
+  CHECK(m.seed_source == cvs::SeedSource::Centre);
+  CHECK(m.found);
+}
+
+TEST_CASE("an object cut by the frame border is flagged truncated") {
+  Portable p;
+  cvs_test::Scene s;
+  s.cy = 100; s.long_px = 300; s.short_px = 60; s.angle_rad = M_PI / 2;  // spans y = -50 ... 250
+  s.laser_y = 150; s.laser_x = 319.5;
+  const auto img = cvs_test::render(s);
+  const cvs::Measurement m = p.v.measure(packed(img, s.w, s.h), 0.3f, nullptr);
+  REQUIRE(m.found);
+  CAPTURE(m.area_px); CAPTURE(m.long_px); CAPTURE(m.short_px); CAPTURE(m.centroid_y);
+  CHECK(m.truncated);
+  CHECK(m.long_px < 260);
+}
