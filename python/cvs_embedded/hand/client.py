@@ -176,9 +176,12 @@ class Hand:
         self.last_sent_at = time.perf_counter()
         self._last_io = time.monotonic()
 
-    def _read_frames(self, deadline: float):
-        """Yield decoded frames until the deadline; FrameErrors are counted and skipped."""
+    def _read_frames(self, deadline: float, stop_on_telemetry: bool = False):
+        """Yield decoded non-telemetry frames until the deadline (or, with stop_on_telemetry, until
+        a chunk brought telemetry). Telemetry goes to the queue; FrameErrors are counted and skipped."""
         while True:
+            if stop_on_telemetry and self._telemetry:
+                return
             now = time.monotonic()
             if now >= deadline:
                 return
@@ -343,11 +346,8 @@ class Hand:
         """The next telemetry frame (oldest first); raises HandTimeoutError if none arrives."""
         deadline = time.monotonic() + timeout_s
         with self._lock:
-            while not self._telemetry:
-                for f in self._read_frames(deadline):
-                    self.stats.stale += 1  # a reply nobody waits for
-                if self._telemetry or time.monotonic() >= deadline:
-                    break
+            for _ in self._read_frames(deadline, stop_on_telemetry=True):
+                self.stats.stale += 1  # a reply nobody waits for
             if not self._telemetry:
                 raise HandTimeoutError(f"no telemetry from {self.port!r} within {timeout_s:g} s (stream on?)")
             self._last_io = time.monotonic()
