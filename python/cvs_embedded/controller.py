@@ -115,6 +115,8 @@ class Controller:
         self.min_valid = cfg.vision.min_valid_frames
         self.sm: Optional[StateMachine] = None
         self.now_s = 0.0
+        #: the time of the frame or reading being taken (simulated and replayed sources use it as their clock)
+        self.perceive_t_s = 0.0
         self._fs = self.ep.sample_rate_hz
         self._n = self.ep.block_samples
         self._ring: Deque[_Timed] = collections.deque(maxlen=self.cp.rolling_frames)
@@ -190,11 +192,12 @@ class Controller:
     def _ping(self, t: float) -> None:
         if self.ultrasound is None or t < self._next_ping_t:
             return
+        self.perceive_t_s = t
         p = self.ultrasound.read()
         self._last_ping = p
         self._next_ping_t = t + self.cp.ultrasound_period_s
         if self.recorder is not None:
-            self.recorder.distance(p.t_s, p.distance_m, p.echo_s)
+            self.recorder.distance(t, p.distance_m, p.echo_s)
 
     def _wants_frames(self) -> bool:
         if self.mode == "rolling":
@@ -209,11 +212,12 @@ class Controller:
         if self.mode == "paper":
             period = max(period, self.cp.paper_frame_period_s)
         self._next_frame_t = t + period
+        self.perceive_t_s = t
         frame = self.camera.read()
         if frame is None:
             return
         if self.recorder is not None:
-            self.recorder.frame(frame.t_s, frame.image)
+            self.recorder.frame(t, frame.image)
         dist = None if self._last_ping is None else self._last_ping.distance_m
         m = None if dist is None else self._measure(frame.image, dist)
         item = _Timed(t, m)

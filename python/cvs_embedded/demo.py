@@ -145,7 +145,7 @@ def run_experiment(*, subjects: Sequence[SubjectProfile], blocks: Sequence[str] 
         user = VirtualEmg(prof, sample_rate_hz=ep.sample_rate_hz, seed=seed * 1000 + si + 1)
         scene = SyntheticScene(cam, seed=seed * 1000 + si + 2)
         ctl: Controller
-        clock = lambda: ctl.now_s  # noqa: E731
+        clock = lambda: ctl.perceive_t_s  # noqa: E731
         ctl = Controller(emg=user, vision=vision, hand=hand, camera=SceneCamera(scene, clock),
                          ultrasound=SceneUltrasound(scene, clock), config=cfg, mode=mode, emg_params=ep)
         ctl.step()

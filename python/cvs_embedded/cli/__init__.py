@@ -13,7 +13,11 @@ from typing import Sequence
 
 # module names inside cvs_embedded.cli, in the order they appear in --help
 _COMMANDS = [
+    "demo",
+    "run",
+    "calibrate",
     "classify",
+    "evaluate",
     "hand",
     "hand_sim",
 ]

@@ -12,7 +12,8 @@ A session is a directory::
     events.jsonl     one JSON object per line: {"t_s": ..., "kind": ..., ...} (state transitions,
                      commands sent to the hand, estimates, notes)
 
-All times are seconds on the session's clock (the controller's: the EMG sample clock). A lab records
+All times are seconds on the session's clock: the controller's EMG sample clock, at which the
+frame or reading was used. A lab records
 on the bench with ``Recorder`` (or ``cvs-embedded run --record DIR``) and replays offline with
 ``ReplayEmg``/``ReplayFrames``/``ReplayDistance``, which implement the same interfaces as the live
 sources.
@@ -23,7 +24,7 @@ import csv
 import json
 import time
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any, Callable, Optional
 
 import numpy as np
 
@@ -216,9 +217,13 @@ class _Timed:
 
 
 class ReplayFrames(FrameSource, _Timed):
-    def __init__(self, session: Session | str | Path):
+    """Frames of a session. Without a clock, ``read()`` returns them in order; with ``clock`` (the
+    replaying controller's time) it returns the next frame once its time has come, else None."""
+
+    def __init__(self, session: Session | str | Path, clock: Optional[Callable[[], float]] = None):
         self.session = session if isinstance(session, Session) else Session(session)
         self._items = self.session.frames()
+        self._clock = clock
         _Timed.__init__(self, [t for t, _ in self._items])
 
     def _load(self, i: int) -> Frame:
@@ -233,6 +238,8 @@ class ReplayFrames(FrameSource, _Timed):
     def read(self) -> Optional[Frame]:
         if self._next >= len(self._items):
             return None
+        if self._clock is not None and self._items[self._next][0] > self._clock() + 1e-9:
+            return None
         f = self._load(self._next)
         self._next += 1
         return f
@@ -243,12 +250,19 @@ class ReplayFrames(FrameSource, _Timed):
 
 
 class ReplayDistance(DistanceSource, _Timed):
-    def __init__(self, session: Session | str | Path):
+    """Pings of a session: in order, or with ``clock`` the latest one recorded at or before it."""
+
+    def __init__(self, session: Session | str | Path, clock: Optional[Callable[[], float]] = None):
         self.session = session if isinstance(session, Session) else Session(session)
         self._items = self.session.distances()
+        self._clock = clock
         _Timed.__init__(self, [p.t_s for p in self._items])
 
     def read(self) -> Ping:
+        if self._clock is not None:
+            t = self._clock()
+            p = self.at(t)
+            return p if p is not None else Ping(t_s=t, distance_m=None)
         if self._next >= len(self._items):
             raise EOFError("replay: no more distances")
         p = self._items[self._next]
