@@ -40,6 +40,9 @@ if(CVS_BUILD_TESTS)
   enable_testing()
 endif()
 
+# Cross builds (cmake/toolchains): Eigen and doctest headers from the build machine.
+include(cmake/CrossHostHeaders.cmake)
+
 add_subdirectory(core)
 
 if(CVS_BUILD_FIRMWARE_SIM AND NOT CMAKE_CROSSCOMPILING AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/firmware_sim/CMakeLists.txt)
@@ -48,4 +51,11 @@ endif()
 
 if(CVS_BUILD_PYTHON)
   add_subdirectory(bindings)
+endif()
+
+# The embedded test firmware (firmware/, docs/embedded.md): host, Cortex-M7 and aarch64 builds.
+option(CVS_BUILD_EMBEDDED "Build the embedded test firmware and its emulated comparison" ${PROJECT_IS_TOP_LEVEL})
+if(CVS_BUILD_EMBEDDED AND NOT DEFINED SKBUILD_PROJECT_NAME AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/firmware/CMakeLists.txt)
+  enable_testing()
+  add_subdirectory(firmware)
 endif()
