@@ -261,6 +261,23 @@ bool extract_and_link(const std::uint64_t* bits, int words, int w, int h, bool i
   return true;
 }
 
+/// Sub-pixel correction of an extreme of pixel-centre projections: the true boundary lies beyond
+/// the extreme by about 1/(k+1) pixel, k being the number of distinct projections within one pixel
+/// of it (one phase on an axis-aligned edge: half a pixel; many on a slanted edge: almost none).
+struct ExtremeWindow {
+  double extreme;
+  bool upper;  // the max side (else the min side)
+  double vals[32];
+  int n = 0;
+  void offer(double t) {
+    const double d = upper ? extreme - t : t - extreme;
+    if (d < 0.0 || d > 1.0 || n >= 32) return;
+    for (int i = 0; i < n; ++i) if (std::fabs(vals[i] - t) < 1e-3) return;
+    vals[n++] = t;
+  }
+  double correction() const { return 1.0 / (n + 1); }
+};
+
 /// The run of row y containing x, or -1.
 inline std::int32_t run_at(const PortableVision::Run* runs, const std::int32_t* row_start, int x, int y) {
   for (std::int32_t i = row_start[y]; i < row_start[y + 1]; ++i) {
@@ -631,14 +648,34 @@ void PortableVision::measure_target(std::int32_t root, int w, int h, float dista
     if (nu1 >= nu0) { ou0 = nu0; ou1 = nu1; }
     if (nv1 >= nv0) { ov0 = nv0; ov1 = nv1; }
   }
-  // A pixel-centre extent misses about one pixel footprint along the axis direction.
-  const double cu = std::max(std::fabs(u.x()), std::fabs(u.y()));
-  double long_px = ou1 - ou0 + cu;
-  double short_px = ov1 - ov0 + cu;
+  // A pixel-centre extreme falls short of the boundary by a phase-dependent fraction of a pixel.
+  ExtremeWindow ow[4] = {{ou0, false}, {ou1, true}, {ov0, false}, {ov1, true}};
+  ExtremeWindow iw[4] = {{iu0, false}, {iu1, true}, {iv0, false}, {iv1, true}};
+  for (std::int32_t i = 0; i < n_runs_; ++i) {
+    const Run& r = runs_[i];
+    if (r.parent != root) continue;
+    double pu, pv;
+    for (int x : {static_cast<int>(r.x0), static_cast<int>(r.x1)}) {
+      project(x, r.y, pu, pv);
+      ow[0].offer(pu); ow[1].offer(pu); ow[2].offer(pv); ow[3].offer(pv);
+    }
+    int first, last;
+    if (inner && clear_span(edges_ + static_cast<std::size_t>(r.y) * cur_words_, r.x0, r.x1, first, last)) {
+      for (int x : {first, last}) {
+        project(x, r.y, pu, pv);
+        iw[0].offer(pu); iw[1].offer(pu); iw[2].offer(pv); iw[3].offer(pv);
+      }
+    }
+  }
+  auto span = [](const ExtremeWindow& lo, const ExtremeWindow& hi) {
+    return (hi.extreme + hi.correction()) - (lo.extreme - lo.correction());
+  };
+  double long_px = span(ow[0], ow[1]);
+  double short_px = span(ow[2], ow[3]);
   if (cfg_.subpixel_extents && inner) {
     // The edge band straddles the true boundary symmetrically: its middle is the boundary.
-    long_px = 0.5 * ((ou1 - ou0) + (iu1 - iu0)) + cu;
-    short_px = 0.5 * ((ov1 - ov0) + (iv1 - iv0)) + cu;
+    long_px = 0.5 * (long_px + span(iw[0], iw[1]));
+    short_px = 0.5 * (short_px + span(iw[2], iw[3]));
   }
   m.found = true;
   m.reason = Reason::None;

@@ -200,22 +200,47 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   const double vx = -uy, vy = ux;
 
   // extents: outer boundary (contour points) and inner boundary (non-edge pixels of the region)
-  auto extents = [&](const cv::Mat& mask, double& lu, double& lv) -> bool {
-    std::vector<std::vector<cv::Point>> contours;
-    cv::findContours(mask, contours, cv::RETR_LIST, cv::CHAIN_APPROX_NONE);
-    double u0 = 1e30, u1 = -1e30, v0 = 1e30, v1 = -1e30;
-    bool any = false;
-    for (const auto& cnt : contours) {
-      for (const cv::Point& p : cnt) {
-        const double pu = (p.x - mx) * ux + (p.y - my) * uy;
-        const double pv = (p.x - mx) * vx + (p.y - my) * vy;
-        u0 = std::min(u0, pu); u1 = std::max(u1, pu); v0 = std::min(v0, pv); v1 = std::max(v1, pv);
-        any = true;
+  // extremes of projections over a point set, each corrected by 1/(k+1) px where k counts the
+  // distinct projections within one pixel of it (see the portable backend)
+  auto corrected = [](const std::vector<double>& t, double lo_lim, double hi_lim) {
+    double lo = 1e30, hi = -1e30;
+    for (double x : t) if (x >= lo_lim && x < hi_lim) { lo = std::min(lo, x); hi = std::max(hi, x); }
+    if (hi < lo) return -1.0;
+    auto count = [&](double ext, bool upper) {
+      std::vector<double> seen;
+      for (double x : t) {
+        if (!(x >= lo_lim && x < hi_lim)) continue;
+        const double d = upper ? ext - x : x - ext;
+        if (d < 0.0 || d > 1.0 || seen.size() >= 32) continue;
+        bool dup = false;
+        for (double y : seen) if (std::fabs(y - x) < 1e-3) { dup = true; break; }
+        if (!dup) seen.push_back(x);
+      }
+      return 1.0 / (static_cast<double>(seen.size()) + 1.0);
+    };
+    return (hi + count(hi, true)) - (lo - count(lo, false));
+  };
+  auto boundary = [&](const cv::Mat& mask, std::vector<double>& tu, std::vector<double>& tv) {
+    // row ends of the mask, as the portable backend's run endpoints
+    tu.clear(); tv.clear();
+    for (int y = 0; y < mask.rows; ++y) {
+      const std::uint8_t* row = mask.ptr<std::uint8_t>(y);
+      for (int x = 0; x < mask.cols; ++x) {
+        if (!row[x]) continue;
+        const bool left = x == 0 || !row[x - 1], right = x == mask.cols - 1 || !row[x + 1];
+        if (!left && !right) continue;
+        tu.push_back((x - mx) * ux + (y - my) * uy);
+        tv.push_back((x - mx) * vx + (y - my) * vy);
       }
     }
-    lu = u1 - u0;
-    lv = v1 - v0;
-    return any;
+    return !tu.empty();
+  };
+  auto extents = [&](const cv::Mat& mask, double& lu, double& lv) -> bool {
+    std::vector<double> tu, tv;
+    if (!boundary(mask, tu, tv)) return false;
+    lu = corrected(tu, -1e30, 1e30);
+    lv = corrected(tv, -1e30, 1e30);
+    return true;
   };
   double olu, olv, ilu = 0, ilv = 0;
   extents(target_, olu, olv);
@@ -244,25 +269,34 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     double ulo, uhi, vlo, vhi;
     range(hu, u0, ulo, uhi);
     range(hv, v0, vlo, vhi);
-    std::vector<std::vector<cv::Point>> contours;
-    cv::findContours(target_, contours, cv::RETR_LIST, cv::CHAIN_APPROX_NONE);
-    double a0 = 1e30, a1 = -1e30, b0 = 1e30, b1 = -1e30;
-    for (const auto& cnt : contours)
-      for (const cv::Point& p : cnt) {
-        const double pu = (p.x - mx) * ux + (p.y - my) * uy, pv = (p.x - mx) * vx + (p.y - my) * vy;
-        if (pu >= ulo && pu < uhi) { a0 = std::min(a0, pu); a1 = std::max(a1, pu); }
-        if (pv >= vlo && pv < vhi) { b0 = std::min(b0, pv); b1 = std::max(b1, pv); }
-      }
-    if (a1 >= a0) olu = a1 - a0;
-    if (b1 >= b0) olv = b1 - b0;
+    std::vector<double> tu, tv;
+    boundary(target_, tu, tv);
+    const double a = corrected(tu, ulo, uhi), b = corrected(tv, vlo, vhi);
+    if (a > 0) olu = a;
+    if (b > 0) olv = b;
   }
-  cv::Mat inner = target_ & (edges_ == 0);
+  // inner boundary: first and last non-edge pixel of each row of the region
+  cv::Mat inner = cv::Mat::zeros(target_.size(), CV_8U);
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* t = target_.ptr<std::uint8_t>(y);
+    const std::uint8_t* e = edges_.ptr<std::uint8_t>(y);
+    std::uint8_t* o = inner.ptr<std::uint8_t>(y);
+    for (int x = 0; x < w;) {
+      if (!t[x]) { ++x; continue; }
+      int x1 = x;
+      while (x1 + 1 < w && t[x1 + 1]) ++x1;  // a run [x, x1] of the region
+      int a = x, b = x1;
+      while (a <= x1 && e[a]) ++a;
+      while (b >= a && e[b]) --b;
+      if (a <= b) { o[a] = 1; o[b] = 1; }
+      x = x1 + 1;
+    }
+  }
   const bool have_inner = cv::countNonZero(inner) > 0 && extents(inner, ilu, ilv);
-  const double cu = std::max(std::fabs(ux), std::fabs(uy));
-  double long_px = olu + cu, short_px = olv + cu;
+  double long_px = olu, short_px = olv;
   if (cfg_.subpixel_extents && have_inner) {
-    long_px = 0.5 * (olu + ilu) + cu;
-    short_px = 0.5 * (olv + ilv) + cu;
+    long_px = 0.5 * (olu + ilu);
+    short_px = 0.5 * (olv + ilv);
   }
   m.found = true;
   m.reason = Reason::None;
