@@ -119,7 +119,7 @@ def test_estimate_rejects_mismatched_lengths_and_empty_input(vision, frame):
     with pytest.raises(ValueError, match=r"frames_bgr\[1\]"):
         vision.estimate([frame, frame[:100]], [0.3, 0.3])
     with pytest.raises(TypeError, match="frames_bgr"):
-        vision.estimate(frame for _ in range(2))  # type: ignore[call-arg]
+        vision.estimate((frame for _ in range(2)), [0.3, 0.3])
 
 
 def test_core_engine_rejects_frames_larger_than_its_workspace(frame):
