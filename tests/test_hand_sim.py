@@ -81,6 +81,7 @@ def test_every_command_over_the_pty(sim):
         v = h.version()
         assert (v.protocol, v.n_motors, v.control_hz, v.model) == (1, 6, 1000, "CVS-SIM")
         st0 = h.status()
+        r0 = h.stats.retries
         h.set_positions([30, 30, 30, 30, 30, 30])
         h.set_forces([0, 10, 0, 0, 0, 0], mask=0b10)
         h.set_both([20] * 6, [40] * 6)
@@ -105,8 +106,11 @@ def test_every_command_over_the_pty(sim):
         assert h.status().object_flags & ObjectFlag.PRESENT
         h.sim_set_object(None)
         st1 = h.status()
-        assert st1.applied - st0.applied == 10  # every state-changing command applied exactly once
-        assert st1.duplicates == 0 and st1.rx_errors == 0
+        # every state-changing command applied exactly once, even if a slow reply made the host
+        # retry: each retry is answered from the hand's reply cache instead
+        assert st1.applied - st0.applied == 10, (st0, st1, h.stats)
+        assert st1.duplicates - st0.duplicates == h.stats.retries - r0, (st1, h.stats)
+        assert st1.rx_errors == 0, (st1, h.stats)
 
 
 def test_out_of_range_values_are_refused_by_the_hand(sim):
@@ -307,3 +311,20 @@ def test_grasp_table_drives_the_hand(sim):
         assert modes == tuple(Mode.FORCE if e.force_pct[i] > 0 and i < 5 else Mode.POSITION for i in range(6))
         with pytest.raises(ValueError, match="unknown grasp"):
             h.preshape("ZZ")
+
+
+def test_telemetry_returns_each_frame_as_it_arrives(sim):
+    with Hand(sim.url, keepalive=False) as h:
+        h.stream(100)
+        first = h.telemetry(timeout_s=1.0)
+        for _ in range(10):
+            t = h.telemetry(timeout_s=1.0)
+            assert len(h.drain_telemetry()) <= 3  # no backlog: the call did not sit out its timeout
+        assert t.uptime_ms - first.uptime_ms < 300
+        h.stream(0)
+        time.sleep(0.1)
+        h.drain_telemetry()
+        h.ping()
+        h.drain_telemetry()
+        with pytest.raises(HandTimeoutError, match="no telemetry"):
+            h.telemetry(timeout_s=0.2)

@@ -336,7 +336,8 @@ void Hlhc::send_telemetry() noexcept {
   }
   std::uint8_t wire[kMaxWire];
   const std::size_t m = encode_frame(stream_seq_++, kTelemetry, d, sizeof d, wire, sizeof wire);
-  if (m == 0 || !tx_push(wire, m)) ++cnt_.tx_dropped;
+  // Telemetry leaves room for one reply in the TX ring: a full link drops telemetry, not replies.
+  if (m == 0 || kTxCapacity - tx_n_ < m + kMaxWire || !tx_push(wire, m)) ++cnt_.tx_dropped;
 }
 
 std::uint16_t Hlhc::pos_u16(int i) const noexcept {

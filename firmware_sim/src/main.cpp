@@ -164,6 +164,7 @@ int main(int argc, char** argv) {
   const long long period_ns = (long long)(dt_sim * 1e9 / speed);
   const long long byte_ns = baud > 0 ? (long long)(10.0 / baud * 1e9 / speed) : 0;
   const std::uint64_t max_ticks = duration_s > 0 ? std::uint64_t(duration_s / dt_sim + 0.5) : 0;
+  const std::size_t tx_fifo_bytes = byte_ns > 0 ? 64 : UartFifo::kCap;
   std::uint8_t buf[512];
   long long next = now_ns() + period_ns;
   std::uint64_t ticks = 0;
@@ -187,9 +188,13 @@ int main(int argc, char** argv) {
       // The firmware's main loop: take the bytes that have arrived, then one control period.
       while (g_rx.ready(tick_at)) g_hlhc.on_byte(g_rx.pop());
       g_hlhc.tick();
+      // The UART's transmit FIFO holds 64 bytes (as an MCU's UART FIFO / DMA chunk would); the
+      // firmware's TX ring behind it decides what waits and what is dropped.
       std::uint8_t out[256];
-      while (g_hlhc.tx_size() > 0 && g_tx.space() >= sizeof out) {
-        const std::size_t m = g_hlhc.tx_pop(out, sizeof out);
+      while (g_hlhc.tx_size() > 0 && g_tx.n < tx_fifo_bytes) {
+        std::size_t want = tx_fifo_bytes - g_tx.n;
+        if (want > sizeof out) want = sizeof out;
+        const std::size_t m = g_hlhc.tx_pop(out, want);
         for (std::size_t i = 0; i < m; ++i) g_tx.push(out[i], tick_at, byte_ns);
       }
       ++ticks;
