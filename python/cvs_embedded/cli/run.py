@@ -39,11 +39,11 @@ class LogHand:
 
     last_sent_at = None
 
-    def __init__(self, out=sys.stdout):
+    def __init__(self, out=None):
         self.out = out
 
     def _say(self, what: str) -> None:
-        print(f"  hand (not connected): {what}", file=self.out)
+        print(f"  hand (not connected): {what}", file=self.out or sys.stdout)
 
     def neutral(self) -> None:
         self._say("neutral")
