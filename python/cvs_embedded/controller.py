@@ -27,7 +27,7 @@ from .config import Config, load_config
 from .control.emg import EmgDecoder
 from .control.params import ControlParams, EmgParams
 from .control.state import Action, State, StateMachine, Transition
-from .grasp import Grasp
+from .grasp import Grasp, rule_table, select_grasp
 from .io.base import DistanceSource, EmgSource, FrameSource, Ping
 
 __all__ = ["Controller", "EventLog", "Estimate", "TriggerLatency", "HandPort"]
@@ -62,6 +62,8 @@ class TriggerLatency:
     decided_t_s: float          # EMG time at which the decision was handed over
     wire_latency_s: float       # trigger sample -> last byte of the preshape command (see below)
     grasp: Optional[str] = None
+    sample_age_s: float = 0.0   # the trigger sample's age when its block reached the controller
+    host_s: float = 0.0         # host time: block handed over -> last byte of the preshape frame
 
     # wire_latency_s = (decided_t_s - trigger_t_s)                 waiting for frames (paper mode)
     #                + (host time at the last byte - host time at which the block with the
@@ -85,6 +87,13 @@ class EventLog:
 
     def of(self, kind: str) -> list[dict]:
         return [e for e in self.events if e["kind"] == kind]
+
+
+@dataclass(frozen=True)
+class _WarmMeasurement:
+    found: bool = True
+    short_m: float = 0.05
+    long_m: float = 0.10
 
 
 @dataclass
@@ -130,7 +139,12 @@ class Controller:
         self.last_code = 0
         self.last_mav = (0.0, 0.0)
         self._send_neutral = send_neutral
+        self._host_block = 0.0
         self._frame_period = 1.0 / self.cp.frame_rate_hz
+        # warm the decision path now, not at the first trigger (rule table, median, grasp selection)
+        rule_table(cfg)
+        self._decide([])
+        self._decide([_Timed(0.0, _WarmMeasurement())] * self.min_valid)
 
     # ----------------------------------------------------------------------------------------
     @property
@@ -150,6 +164,7 @@ class Controller:
         """Read and process one EMG block; returns the state transitions it caused."""
         t0, block = self.emg.read(self._n)
         host_block = time.perf_counter()
+        self._host_block = host_block
         if self.sm is None:
             self._start(t0)
         if self.recorder is not None:
@@ -240,8 +255,6 @@ class Controller:
         return self.vision.measure(image, distance_m)
 
     def _decide(self, items) -> Estimate:
-        from .grasp import select_grasp
-
         valid = [x.m for x in items if x.m is not None and x.m.found]
         n_valid = len(valid)
         if n_valid == 0 or n_valid < self.min_valid:
@@ -296,12 +309,15 @@ class Controller:
                 sent = getattr(self.hand, "last_sent_at", None)
                 host_done = sent if isinstance(sent, float) else time.perf_counter()
                 wait = (decided_t if decided_t is not None else tr.t_s) - t_trig
-                lat = TriggerLatency(self.mode, t_trig, t_trig + wait,
-                                     wait + (host_done - host0) + age_samples / self._fs,
-                                     None if tr.grasp is None else str(tr.grasp))
+                age = age_samples / self._fs
+                # in paper mode the block that completes the collection is a later one: count the
+                # host time of that block only (the wait covers the time in between)
+                host = host_done - (self._host_block if self.mode == "paper" else host0)
+                lat = TriggerLatency(self.mode, t_trig, t_trig + wait, wait + host + age,
+                                     None if tr.grasp is None else str(tr.grasp), sample_age_s=age, host_s=host)
                 self.latencies.append(lat)
                 self.log.add(tr.t_s, "latency", mode=self.mode, wire_latency_s=lat.wire_latency_s,
-                             wait_s=wait, grasp=lat.grasp)
+                             wait_s=wait, sample_age_s=age, host_s=host, grasp=lat.grasp)
                 self._trigger = None
         elif a in (Action.CLOSE, Action.OPEN, Action.NEUTRAL):
             self._command(tr.t_s, a, tr.grasp)
