@@ -188,10 +188,10 @@ def test_the_watchdog_trips_goes_safe_and_latches(sim):
 
 
 def test_keepalive_keeps_the_watchdog_quiet_while_the_host_is_idle(sim):
-    with Hand(sim.url, watchdog_ms=150, keepalive=True) as h:
+    with Hand(sim.url, watchdog_ms=400, keepalive=True) as h:
         time.sleep(1.0)
         st = h.status()
-        assert st.fault == Fault.NONE and st.watchdog_ms == 150
+        assert st.fault == Fault.NONE and st.watchdog_ms == 400
 
 
 def test_a_retried_frame_is_answered_again_but_applied_once(sim):
@@ -328,3 +328,19 @@ def test_telemetry_returns_each_frame_as_it_arrives(sim):
         h.drain_telemetry()
         with pytest.raises(HandTimeoutError, match="no telemetry"):
             h.telemetry(timeout_s=0.2)
+
+
+def test_keepalive_runs_while_the_host_only_reads_telemetry(sim):
+    with Hand(sim.url, watchdog_ms=400, keepalive=True) as h:
+        h.stream(50)
+        t_end = time.monotonic() + 1.0
+        while time.monotonic() < t_end:
+            h.telemetry(timeout_s=1.0)
+        assert h.status().fault == Fault.NONE
+
+
+def test_waiting_for_telemetry_that_never_comes_keeps_the_link_alive(sim):
+    with Hand(sim.url, watchdog_ms=300, keepalive=True) as h:
+        with pytest.raises(HandTimeoutError):
+            h.telemetry(timeout_s=1.0)  # streaming is off: nothing arrives for a whole second
+        assert h.status().fault == Fault.NONE

@@ -180,6 +180,10 @@ int main(int argc, char** argv) {
       if (n == 0) break;
       for (std::size_t i = 0; i < n && g_rx.space() > 0; ++i) g_rx.push(buf[i], now, byte_ns);
     }
+    // Woken far too late (the process was not scheduled, or the machine is overloaded): the
+    // simulated clock pauses instead of jumping, so that the firmware never sees a silent link
+    // (and trips its watchdog) merely because the simulator itself did not run.
+    if (now - next > 20 * period_ns && now - next > 5000000LL) next = now;
     while (now >= next && !g_stop) {
       // Scheduled time of this tick: byte timing is judged against it, not against when the
       // process happened to wake up, so a late wake-up does not change what the firmware sees.
@@ -199,8 +203,6 @@ int main(int argc, char** argv) {
       }
       ++ticks;
       if (max_ticks && ticks >= max_ticks) g_stop = 1;
-      // Far behind (suspended, overloaded): do not try to catch up more than 100 ms.
-      if (now - next > 100000000LL) next = now;
     }
     // Transmit the bytes whose wire time has passed.
     now = now_ns();

@@ -86,7 +86,7 @@ class Hand:
         self._telemetry: Deque[P.Telemetry] = collections.deque(maxlen=4096)
         self._seq = random.randrange(256)  # a fresh session rarely reuses the hand's cached seq
         self._resync = True                # send a delimiter first: flush any partial frame
-        self._last_io = time.monotonic()
+        self._last_io = time.monotonic()   # last write: only host -> hand traffic feeds the watchdog
         self._closed = False
         self._stop_keepalive = threading.Event()
         self._keepalive_thread: threading.Thread | None = None
@@ -153,10 +153,14 @@ class Hand:
     def closed(self) -> bool:
         return self._closed
 
+    def _keepalive_due(self) -> bool:
+        return (self._keepalive_thread is not None and self.watchdog_ms > 0
+                and time.monotonic() - self._last_io >= self.watchdog_ms / 3000.0)
+
     def _keepalive(self) -> None:
         period = self.watchdog_ms / 3000.0
         while not self._stop_keepalive.wait(period / 2):
-            if time.monotonic() - self._last_io < period:
+            if not self._keepalive_due():
                 continue
             try:
                 self.ping()
@@ -346,12 +350,21 @@ class Hand:
         """The next telemetry frame (oldest first); raises HandTimeoutError if none arrives."""
         deadline = time.monotonic() + timeout_s
         with self._lock:
-            for _ in self._read_frames(deadline, stop_on_telemetry=True):
-                self.stats.stale += 1  # a reply nobody waits for
+            # A caller looping on telemetry() holds the lock nearly all the time (Python locks are
+            # not fair), so the keep-alive ping is sent from here when it is due.
+            while True:
+                if self._keepalive_due():
+                    self.ping()
+                until = deadline
+                if self._keepalive_thread is not None and self.watchdog_ms > 0:
+                    until = min(deadline, self._last_io + self.watchdog_ms / 3000.0)
+                for _ in self._read_frames(until, stop_on_telemetry=True):
+                    self.stats.stale += 1  # a reply nobody waits for
+                if self._telemetry or time.monotonic() >= deadline:
+                    break
             if not self._telemetry:
                 raise HandTimeoutError(f"no telemetry from {self.port!r} within {timeout_s:g} s (stream on?)")
-            self._last_io = time.monotonic()
-            return self._telemetry.popleft()
+            return self._telemetry.popleft()  # (receiving does not feed the hand's watchdog)
 
     def drain_telemetry(self) -> list[P.Telemetry]:
         with self._lock:
