@@ -39,13 +39,17 @@ endif()
 get_target_property(_cvs_core_bin cvs_core BINARY_DIR)
 set(CVS_DEFAULTS_TOML ${CVS_REPO_DIR}/python/cvs_embedded/data/defaults.toml)
 set(CVS_DEFAULTS_HEADER ${_cvs_core_bin}/generated/cvs/defaults_generated.hpp)
+set(_cvs_inc ${CVS_REPO_DIR}/core/include/cvs)
 file(GLOB _cvs_config_py CONFIGURE_DEPENDS ${CVS_REPO_DIR}/python/cvs_embedded/config.py
      ${CVS_REPO_DIR}/python/cvs_embedded/*/params.py)
 add_custom_command(
   OUTPUT ${CVS_DEFAULTS_HEADER}
   COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/tools/gen_defaults.py
           --toml ${CVS_DEFAULTS_TOML} --python-path ${CVS_REPO_DIR}/python --out ${CVS_DEFAULTS_HEADER}
+          --struct vision:VisionConfig:${_cvs_inc}/vision_config.hpp
+          --struct hand:HandGeometry:${_cvs_inc}/rules.hpp --struct rules:RuleFractions:${_cvs_inc}/rules.hpp
   DEPENDS ${CVS_DEFAULTS_TOML} ${CMAKE_CURRENT_SOURCE_DIR}/tools/gen_defaults.py ${_cvs_config_py}
+          ${_cvs_inc}/vision_config.hpp ${_cvs_inc}/rules.hpp
   COMMENT "Compiling defaults.toml into cvs/defaults_generated.hpp"
   VERBATIM)
 add_custom_target(cvs_defaults_header DEPENDS ${CVS_DEFAULTS_HEADER})

@@ -18,6 +18,7 @@ import argparse
 import dataclasses
 import hashlib
 import math
+import re
 import struct
 import sys
 from pathlib import Path
@@ -104,11 +105,54 @@ def emit_section(name: str, obj: object) -> list[str]:
     return out
 
 
+MEMBER = re.compile(r"^\s*([A-Za-z_][\w:]*)\s+([A-Za-z_]\w*)\s*(?:=[^;]*)?;")
+
+
+def struct_members(header: Path, struct: str) -> list[tuple[str, str]]:
+    """(type, name) of the data members of `struct` in a C++ header (plain `T name = v;` lines)."""
+    text = header.read_text()
+    m = re.search(r"\bstruct\s+" + re.escape(struct) + r"\s*\{", text)
+    if not m:
+        raise SystemExit(f"gen_defaults: no 'struct {struct}' in {header}")
+    depth, i = 1, m.end()
+    while depth and i < len(text):
+        depth += {"{": 1, "}": -1}.get(text[i], 0)
+        i += 1
+    members = []
+    for line in text[m.end():i - 1].splitlines():
+        line = line.split("//")[0]
+        if "(" in line:
+            continue
+        mm = MEMBER.match(line)
+        if mm and mm.group(1) not in ("return", "using", "static"):
+            members.append((mm.group(1), mm.group(2)))
+    return members
+
+
+def emit_struct_filler(section: str, obj: object, struct: str, header: Path) -> list[str]:
+    """`make_<section>()`: the core struct with every member set from the TOML section. A member
+    without a key fails the build: the embedded defaults must not silently differ from Python's."""
+    keys = {f.name for f in dataclasses.fields(obj)}
+    members = struct_members(header, struct)
+    missing = [n for _, n in members if n not in keys]
+    if missing:
+        raise SystemExit(f"gen_defaults: {struct} ({header.name}) has members with no key in [{section}] of the "
+                         f"TOML defaults: {', '.join(missing)}; add them to defaults.toml and the package's config")
+    out = [f"/// {struct} with every member from [{section}].",
+           f"inline {struct} make_{section}() noexcept {{", f"  {struct} c;"]
+    for ty, name in members:
+        out.append(f"  c.{name} = static_cast<{ty}>({section}::{name});")
+    out += ["  return c;", "}"]
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--toml", required=True, type=Path)
     ap.add_argument("--python-path", required=True, type=Path, help="directory holding the cvs_embedded package")
     ap.add_argument("--out", required=True, type=Path)
+    ap.add_argument("--struct", action="append", default=[], metavar="SECTION:STRUCT:HEADER",
+                    help="also emit make_SECTION() filling the core's STRUCT (declared in HEADER)")
     args = ap.parse_args(argv)
 
     sys.path.insert(0, str(args.python_path.resolve()))
@@ -127,6 +171,8 @@ def main(argv: list[str] | None = None) -> int:
         "// Do not edit: change the TOML file (the Python package reads the same file).",
         "#pragma once",
         "",
+        *sorted({f'#include "cvs/{Path(spec.split(":", 2)[2]).name}"' for spec in args.struct}),
+        "",
         "namespace cvs::defaults {",
         "",
         f"/// SHA-256 of the TOML file the values come from (the firmware prints it).",
@@ -135,6 +181,10 @@ def main(argv: list[str] | None = None) -> int:
     ]
     for name, section in cfg.sections.items():
         lines.extend(emit_section(name, section))
+        lines.append("")
+    for spec in args.struct:
+        section, struct, header = spec.split(":", 2)
+        lines.extend(emit_struct_filler(section, cfg.sections[section], struct, Path(header)))
         lines.append("")
     lines.append("}  // namespace cvs::defaults")
     text = "\n".join(lines) + "\n"

@@ -12,50 +12,11 @@
 
 namespace cvs::fw {
 
-inline VisionConfig default_vision_config() noexcept {
-  namespace d = cvs::defaults::vision;
-  VisionConfig c;
-  c.edge_threshold_min = static_cast<float>(d::edge_threshold_min);
-  c.edge_noise_factor = static_cast<float>(d::edge_noise_factor);
-  c.close_radius_px = d::close_radius_px;
-  c.open_radius_px = d::open_radius_px;
-  c.min_region_px = d::min_region_px;
-  c.max_region_fraction = static_cast<float>(d::max_region_fraction);
-  c.seed_search_radius = static_cast<float>(d::seed_search_radius);
-  c.laser_enabled = d::laser_enabled;
-  c.laser_min_red = static_cast<std::uint8_t>(d::laser_min_red);
-  c.laser_min_excess = static_cast<std::uint8_t>(d::laser_min_excess);
-  c.laser_max_pixels = d::laser_max_pixels;
-  c.laser_search_fraction = static_cast<float>(d::laser_search_fraction);
-  c.subpixel_extents = d::subpixel_extents;
-  c.distance_min_m = static_cast<float>(d::distance_min_m);
-  c.distance_max_m = static_cast<float>(d::distance_max_m);
-  return c;
-}
-
-inline HandGeometry default_hand_geometry() noexcept {
-  namespace d = cvs::defaults::hand;
-  HandGeometry h;
-  h.palm_width_m = static_cast<float>(d::palm_width_m);
-  h.max_aperture_palmar_m = static_cast<float>(d::max_aperture_palmar_m);
-  h.max_aperture_lateral_m = static_cast<float>(d::max_aperture_lateral_m);
-  h.max_aperture_pad_m = static_cast<float>(d::max_aperture_pad_m);
-  return h;
-}
-
-inline RuleFractions default_rule_fractions() noexcept {
-  namespace d = cvs::defaults::rules;
-  RuleFractions f;
-  f.large_of_palm = static_cast<float>(d::large_of_palm);
-  f.wide_of_palmar = static_cast<float>(d::wide_of_palmar);
-  f.palmar_small_of_palmar = static_cast<float>(d::palmar_small_of_palmar);
-  f.palmar_medium_of_palmar = static_cast<float>(d::palmar_medium_of_palmar);
-  f.lateral_small_of_lateral = static_cast<float>(d::lateral_small_of_lateral);
-  f.lateral_medium_of_lateral = static_cast<float>(d::lateral_medium_of_lateral);
-  f.pinch_of_pad = static_cast<float>(d::pinch_of_pad);
-  f.tripod_small_of_pad = static_cast<float>(d::tripod_small_of_pad);
-  return f;
-}
+// vision, hand and rules map key for key onto the core's structs: generated (make_*), and the
+// build fails when a struct member has no key in the TOML file.
+inline VisionConfig default_vision_config() noexcept { return cvs::defaults::make_vision(); }
+inline HandGeometry default_hand_geometry() noexcept { return cvs::defaults::make_hand(); }
+inline RuleFractions default_rule_fractions() noexcept { return cvs::defaults::make_rules(); }
 
 inline EmgConfig default_emg_config() noexcept {
   namespace d = cvs::defaults::emg;

@@ -27,12 +27,12 @@ SAMPLE_RATE_HZ = 2000.0
 FRAMES: dict[tuple[int, int], list[tuple[str, str, str, SyntheticObject, float]]] = {
     (160, 120): [
         ("big_bottle", "Big bottle", "PM", SyntheticObject(0.08, 0.25, "cylinder", 90, (60, 140, 40)), 0.70),
-        ("spray_can", "Spray can", "PS", SyntheticObject(0.06, 0.12, "cylinder", 80, (40, 40, 160)), 0.40),
+        ("spray_can", "Spray can", "PS", SyntheticObject(0.06, 0.12, "cylinder", 75, (40, 120, 40)), 0.45),
         ("rubber", "Rubber 2", "B", SyntheticObject(0.015, 0.03, "rect", 10, (120, 60, 160)), 0.15),
         ("bulb_box", "Light bulb box", "TM", SyntheticObject(0.05, 0.05, "rect", 0, (40, 200, 200)), 0.35),
     ],
     (320, 240): [
-        ("pen", "Pen", "LS", SyntheticObject(0.01, 0.13, "rect", -20, (140, 50, 30)), 0.30),
+        ("pen", "Pen", "LS", SyntheticObject(0.012, 0.13, "rect", -15, (140, 50, 30)), 0.25),
         ("lego", "Lego element", "TS", SyntheticObject(0.03, 0.055, "rect", 15, (30, 30, 190)), 0.25),
         ("cylinder", "Cylinder", "PL", SyntheticObject(0.10, 0.18, "cylinder", 90, (80, 120, 180)), 0.60),
     ],
