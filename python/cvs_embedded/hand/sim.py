@@ -7,9 +7,9 @@
         with Hand(sim.url) as hand:
             hand.preshape("PM")
 
-The binary is found, in order: ``$CVS_FIRMWARE_SIM``; the package's ``bin/`` (where ``pip install``
-puts it); ``cvs-firmware-sim`` on ``PATH``; a CMake build directory of a source checkout
-(``build*/firmware_sim/``).
+The binary is found, in order: ``$CVS_FIRMWARE_SIM``; the imported package's ``bin/`` (where
+``pip install`` puts it); the newest CMake build of the source checkout the package was imported
+from (``build*/firmware_sim/``, ``build*/*/firmware_sim/``); ``cvs-firmware-sim`` on ``PATH``.
 """
 from __future__ import annotations
 
@@ -18,7 +18,6 @@ import select
 import shutil
 import subprocess
 import sys
-import sysconfig
 import time
 from pathlib import Path
 from typing import Sequence
@@ -27,23 +26,22 @@ BINARY = "cvs-firmware-sim"
 
 
 def _candidates() -> list[Path]:
-    out: list[Path] = []
     env = os.environ.get("CVS_FIRMWARE_SIM")
     if env:
         return [Path(env)]
     import cvs_embedded
 
-    for base in list(getattr(cvs_embedded, "__path__", [])):
-        out.append(Path(base) / "bin" / BINARY)
-    for key in ("purelib", "platlib"):
-        out.append(Path(sysconfig.get_paths()[key]) / "cvs_embedded" / "bin" / BINARY)
+    # 1. next to the imported package (a wheel or an editable install puts it in bin/)
+    out = [Path(base) / "bin" / BINARY for base in getattr(cvs_embedded, "__path__", [])]
+    # 2. the newest CMake build of the source checkout the package was imported from
+    root = Path(__file__).resolve().parents[3]  # python/cvs_embedded/hand/sim.py -> checkout
+    if (root / "firmware_sim" / "CMakeLists.txt").is_file():
+        builds = list(root.glob(f"build*/firmware_sim/{BINARY}")) + list(root.glob(f"build*/*/firmware_sim/{BINARY}"))
+        out += sorted(builds, key=lambda p: p.stat().st_mtime, reverse=True)
+    # 3. PATH
     on_path = shutil.which(BINARY)
     if on_path:
         out.append(Path(on_path))
-    root = Path(__file__).resolve().parents[3]  # python/cvs_embedded/hand/sim.py -> checkout
-    if (root / "firmware_sim").is_dir():
-        builds = list(root.glob(f"build*/firmware_sim/{BINARY}")) + list(root.glob(f"build*/*/firmware_sim/{BINARY}"))
-        out += sorted(builds, key=lambda p: p.stat().st_mtime, reverse=True)
     return out
 
 
