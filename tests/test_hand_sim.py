@@ -344,3 +344,22 @@ def test_waiting_for_telemetry_that_never_comes_keeps_the_link_alive(sim):
         with pytest.raises(HandTimeoutError):
             h.telemetry(timeout_s=1.0)  # streaming is off: nothing arrives for a whole second
         assert h.status().fault == Fault.NONE
+
+
+def test_hand_model_parameters_are_configurable():
+    def close_time_s(params):
+        with Simulator(speed=SPEED, params=params) as s, Hand(s.url, keepalive=False, watchdog_ms=0) as h:
+            t0 = h.status().uptime_ms
+            h.set_positions([90] * 6)
+            h.wait_settled([90] * 6, tolerance_pct=2.0, timeout_s=5.0, poll_s=0.002)
+            return (h.status().uptime_ms - t0) / 1000.0
+
+    default = close_time_s(None)
+    slow = close_time_s({"flexor.no_load_speed_pct_s": 60.0, "rotation.no_load_speed_pct_s": 40.0})
+    assert 0.4 < default < 2.0  # 0 -> 90 %: the thumb rotation (90 %/s) is the slowest motor
+    assert slow > 1.5 * default
+
+
+def test_an_unknown_parameter_is_refused_with_its_name():
+    with pytest.raises(RuntimeError, match="flexor.speed=1.0"):
+        Simulator(params={"flexor.speed": 1.0})

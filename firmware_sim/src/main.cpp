@@ -30,7 +30,50 @@ void on_signal(int) { g_stop = 1; }
 const char* kUsage =
     "usage: cvs-firmware-sim [--pty | --stdio | --tcp PORT] [--speed X] [--seed N] [--baud B]\n"
     "                        [--watchdog-ms MS] [--object CONTACT_PCT:MASS_G[:STIFFNESS[:FRICTION]]]\n"
-    "                        [--duration S] [--die-with-parent]\n";
+    "                        [--duration S] [--die-with-parent] [--param NAME=VALUE ...] [--list-params]\n";
+
+// Every model parameter and controller gain that --param can set (docs/protocol.md, section 7).
+struct ParamRef {
+  const char* name;
+  float* value;
+  bool positive;  // must be > 0 (otherwise >= 0)
+};
+
+std::size_t param_table(cvsfw::FirmwareConfig& c, ParamRef* out) {
+  std::size_t n = 0;
+  auto add = [&](const char* name, float* v, bool pos) { out[n++] = ParamRef{name, v, pos}; };
+  cvsfw::MotorParams* m[2] = {&c.hand.flexor, &c.hand.rotation};
+  const char* prefix[2] = {"flexor.", "rotation."};
+  static char names[2][11][48];
+  const char* fields[11] = {"stall_force_n", "no_load_speed_pct_s", "time_constant_s", "coulomb_n",
+                            "viscous_n_per_pct_s", "spring_open_n", "spring_closed_n", "stop_stiffness_n_per_pct",
+                            "max_force_n", "force_noise_n", "encoder_resolution_pct"};
+  for (int k = 0; k < 2; ++k) {
+    float* v[11] = {&m[k]->stall_force_n, &m[k]->no_load_speed_pct_s, &m[k]->time_constant_s, &m[k]->coulomb_n,
+                    &m[k]->viscous_n_per_pct_s, &m[k]->spring_open_n, &m[k]->spring_closed_n,
+                    &m[k]->stop_stiffness_n_per_pct, &m[k]->max_force_n, &m[k]->force_noise_n,
+                    &m[k]->encoder_resolution_pct};
+    const bool pos[11] = {true, true, true, false, false, false, false, true, true, false, true};
+    for (int f = 0; f < 11; ++f) {
+      std::snprintf(names[k][f], sizeof names[k][f], "%s%s", prefix[k], fields[f]);
+      add(names[k][f], v[f], pos[f]);
+    }
+  }
+  cvsfw::LlmcGains& g = c.gains;
+  add("llmc.kp", &g.kp, false);
+  add("llmc.ki", &g.ki, false);
+  add("llmc.kd", &g.kd, false);
+  add("llmc.i_limit", &g.i_limit, false);
+  add("llmc.i_band_pct", &g.i_band_pct, false);
+  add("llmc.kpf", &g.kpf, false);
+  add("llmc.kif", &g.kif, false);
+  add("llmc.if_limit", &g.if_limit, false);
+  add("llmc.stall_vel_pct_s", &g.stall_vel_pct_s, false);
+  add("llmc.vel_filter_hz", &g.vel_filter_hz, true);
+  add("llmc.pos_tolerance_pct", &g.pos_tolerance_pct, true);
+  add("llmc.force_tolerance_n", &g.force_tolerance_n, true);
+  return n;
+}
 
 [[noreturn]] void usage_error(const std::string& msg) {
   std::fprintf(stderr, "cvs-firmware-sim: error: %s\n%s", msg.c_str(), kUsage);
@@ -92,6 +135,8 @@ int main(int argc, char** argv) {
   bool die_with_parent = false;
   bool have_object = false;
   cvsfw::ObjectParams obj;
+  ParamRef params[40];
+  const std::size_t n_params = param_table(cfg, params);
 
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -108,6 +153,21 @@ int main(int argc, char** argv) {
     else if (a == "--watchdog-ms") cfg.watchdog_ms = std::uint16_t(parse_num("--watchdog-ms", value(), 0, 60000));
     else if (a == "--duration") duration_s = parse_num("--duration", value(), 0, 1e7);
     else if (a == "--die-with-parent") die_with_parent = true;
+    else if (a == "--list-params") {
+      for (std::size_t k = 0; k < n_params; ++k) std::printf("%-36s %g\n", params[k].name, double(*params[k].value));
+      return 0;
+    } else if (a == "--param") {
+      const std::string kv = value();
+      const std::size_t eq = kv.find('=');
+      const std::string name = kv.substr(0, eq);
+      std::size_t k = 0;
+      while (k < n_params && name != params[k].name) ++k;
+      if (eq == std::string::npos || k == n_params)
+        usage_error("--param expects NAME=VALUE with a NAME from --list-params, got '" + kv + "'");
+      const double v = parse_num("--param", kv.c_str() + eq + 1, 0, 1e6);
+      if (params[k].positive && !(v > 0)) usage_error(std::string(params[k].name) + " must be > 0");
+      *params[k].value = float(v);
+    }
     else if (a == "--object") {
       const std::string spec = value();
       double f[4] = {0, 0, 2.0, 0.8};

@@ -27,6 +27,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--object", metavar="CONTACT:MASS_G[:STIFFNESS[:FRICTION]]",
                    help="an object in the hand: the five fingers touch it at CONTACT %% flexion")
     p.add_argument("--duration", type=float, help="exit after this many simulated seconds")
+    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                   help="set a hand-model parameter or LLMC gain (repeatable); --list-params shows them")
+    p.add_argument("--list-params", action="store_true", help="print every parameter with its value and exit")
     p.set_defaults(func=run)
 
 
@@ -52,6 +55,10 @@ def run(args: argparse.Namespace) -> int:
         cmd += ["--object", args.object]
     if args.duration is not None:
         cmd += ["--duration", repr(args.duration)]
+    for kv in args.param:
+        cmd += ["--param", kv]
+    if args.list_params:
+        cmd = [str(binary), "--list-params"]
     sys.stdout.flush()
     proc = subprocess.Popen(cmd)
     try:

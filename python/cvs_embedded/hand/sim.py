@@ -20,7 +20,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
-from typing import Sequence
+from typing import Mapping, Sequence
 
 BINARY = "cvs-firmware-sim"
 
@@ -63,7 +63,7 @@ class Simulator:
 
     def __init__(self, transport: str = "pty", *, speed: float = 1.0, seed: int = 1, baud: int = 115200,
                  tcp_port: int = 0, watchdog_ms: int = 0, obj: str | None = None,
-                 extra_args: Sequence[str] = (), binary: str | os.PathLike | None = None,
+                 params: Mapping[str, float] | None = None, extra_args: Sequence[str] = (), binary: str | os.PathLike | None = None,
                  start_timeout_s: float = 10.0):
         if transport not in ("pty", "tcp"):
             raise ValueError(f"transport must be 'pty' or 'tcp' (stdio is for the CLI), got {transport!r}")
@@ -75,6 +75,8 @@ class Simulator:
                  "--watchdog-ms", str(int(watchdog_ms))]
         if obj is not None:
             args += ["--object", obj]
+        for name, value in (params or {}).items():  # hand model / LLMC gains: cvs-firmware-sim --list-params
+            args += ["--param", f"{name}={float(value)!r}"]
         if sys.platform.startswith("linux"):
             args.append("--die-with-parent")
         args += list(extra_args)
