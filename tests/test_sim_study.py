@@ -72,6 +72,8 @@ def test_study_config_rejects_bad_values():
         StudyConfig(ultrasound="lidar")
     with pytest.raises(ValueError, match="unknown object"):
         StudyConfig(only=("teapot",))
+    with pytest.raises(ValueError, match="jpeg_quality"):
+        StudyConfig(jpeg_quality=101)
 
 
 def test_trial_seeds_differ_per_trial_and_repeat_per_study_seed():
@@ -117,10 +119,10 @@ def test_cli_runs_a_tiny_study(tmp_path, capsys):
     from cvs_embedded.cli import main
 
     code = main(["evaluate", "--trials", "1", "--distances", "0.3", "--only", "pen-box-2", "--frames", "3",
-                 "--out", str(tmp_path / "ev"), "--no-progress"])
+                 "--jpeg", "80", "--out", str(tmp_path / "ev"), "--no-progress"])
     assert code == 0
     out = capsys.readouterr().out
-    assert "paper (Dosen 2010)" in out and "Pen box 2" in out
+    assert "paper (Dosen 2010)" in out and "Pen box 2" in out and "JPEG quality 80" in out
     assert (tmp_path / "ev" / "results.json").exists()
     code = main(["evaluate", "--only", "rubber-1", "--objects", "extra", "--out", str(tmp_path / "x")])
     assert code == 2

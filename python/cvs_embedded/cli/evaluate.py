@@ -70,6 +70,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="comma-separated object names or keys to restrict the study to (e.g. pen,rubber-1)")
     p.add_argument("--ultrasound", choices=("srf04", "ideal"), default="srf04",
                    help="simulated SRF04 readings or the ideal distance (default srf04)")
+    p.add_argument("--jpeg", type=int, metavar="QUALITY", help="JPEG-compress every frame at this quality (5-100)")
     p.add_argument("--frames", type=_positive_int, default=10, help="frames per trial (default 10, as in the paper)")
     p.add_argument("--backend", choices=("portable", "opencv"), default="portable", help="vision backend")
     p.add_argument("--seed", type=int, default=0, help="seed of the whole study (default 0)")
@@ -92,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
     cfg = StudyConfig(trials=args.trials, conditions=tuple(args.conditions), distances=tuple(args.distances),
                       objects=args.objects, ultrasound=args.ultrasound, seed=args.seed, n_frames=args.frames,
                       jobs=jobs, backend=args.backend,
-                      only=tuple(t.strip() for t in args.only.split(",") if t.strip()))
+                      only=tuple(t.strip() for t in args.only.split(",") if t.strip()), jpeg_quality=args.jpeg)
     if not cfg.object_list():
         raise CliError(f"--only {args.only!r} selects none of the {args.objects} objects")
     out = Path(args.out)

@@ -31,6 +31,7 @@ from typing import Any, Callable, Iterable, Sequence
 import numpy as np
 
 from .objects import GRASPS, ObjectSpec, all_objects, extra_objects, table2_objects
+from .sensor import SensorParams
 from .trials import CONDITIONS, Trial, simulate_trial
 from .ultrasound import SRF04
 
@@ -76,6 +77,7 @@ class StudyConfig:
     backend: str = "portable"
     ss: int = 3
     only: tuple[str, ...] = ()         # restrict to these object names (empty: all of ``objects``)
+    jpeg_quality: int | None = None    # compress every frame as JPEG of this quality (webcam MJPEG)
 
     def __post_init__(self) -> None:
         if isinstance(self.trials, bool) or not isinstance(self.trials, int) or self.trials < 1:
@@ -101,6 +103,8 @@ class StudyConfig:
         if self.backend not in ("portable", "opencv"):
             raise ValueError(f"backend must be 'portable' or 'opencv', got {self.backend!r}")
 
+        if self.jpeg_quality is not None and not 5 <= self.jpeg_quality <= 100:
+            raise ValueError(f"jpeg_quality must be in [5, 100], got {self.jpeg_quality!r}")
         names = {o.name.lower() for o in all_objects()} | {o.key for o in all_objects()}
         for n in self.only:
             if n.lower() not in names and n.lower().replace(" ", "-") not in names:
@@ -217,7 +221,8 @@ def evaluate_trial(trial: Trial, backend: str, seed: int, k: int) -> TrialResult
 def _task(args: tuple) -> TrialResult:
     spec, dist, cond, k, seed, cfg = args
     trial = simulate_trial(spec, dist, cond, seed=seed, n_frames=cfg.n_frames,
-                           ultrasound=None if cfg.ultrasound == "ideal" else SRF04(), ss=cfg.ss)
+                           ultrasound=None if cfg.ultrasound == "ideal" else SRF04(), ss=cfg.ss,
+                           sensor=SensorParams(jpeg_quality=cfg.jpeg_quality))
     return evaluate_trial(trial, cfg.backend, seed, k)
 
 
@@ -369,7 +374,8 @@ def format_report(summary: dict[str, Any], cfg: StudyConfig) -> str:
     L.append(f"cvs-embedded evaluate: {summary['groups']['all']['n']} trials "
              f"({cfg.objects} objects x {len(cfg.distances)} distances x {cfg.trials} trials x "
              f"{len(cfg.conditions)} conditions, {cfg.n_frames} frames each, ultrasound {cfg.ultrasound}, "
-             f"backend {cfg.backend}, seed {cfg.seed})")
+             f"backend {cfg.backend}, seed {cfg.seed}"
+             + (f", JPEG quality {cfg.jpeg_quality}" if cfg.jpeg_quality is not None else "") + ")")
     L.append("")
     head = f"{'':24s}" + "".join(f"{METRIC_TITLES[m]:>13s}" for m in METRICS) + f"{'trials':>8s}"
     L.append(head)
