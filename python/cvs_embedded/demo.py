@@ -149,12 +149,16 @@ def run_experiment(*, subjects: Sequence[SubjectProfile], blocks: Sequence[str] 
         ctl = Controller(emg=user, vision=vision, hand=hand, camera=SceneCamera(scene, clock),
                          ultrasound=SceneUltrasound(scene, clock), config=cfg, mode=mode, emg_params=ep)
         ctl.step()
-        wall0, sim0 = time.monotonic(), ctl.now_s
+        anchor = [time.monotonic(), ctl.now_s]
 
         def pace() -> None:
-            ahead = (ctl.now_s - sim0) / speed - (time.monotonic() - wall0)
+            # keep the EMG clock at `speed` x wall time, the firmware simulator's rate; after a stall
+            # (rendering a trial's frames) re-anchor instead of running ahead of the hand to catch up
+            ahead = (ctl.now_s - anchor[1]) / speed - (time.monotonic() - anchor[0])
             if ahead > 0.002:
                 time.sleep(ahead)
+            elif ahead < -0.02:
+                anchor[0], anchor[1] = time.monotonic(), ctl.now_s
 
         for bi, block in enumerate(blocks):
             order = rng.permutation(len(objs))
