@@ -126,9 +126,7 @@ Status Hlhc::execute(const RxFrame& f, std::uint8_t* d, std::size_t* n) noexcept
   const std::size_t len = f.len;
   const Cmd cmd = Cmd(f.cmd);
   auto need = [&](std::size_t want) { return len == want; };
-  const float fmax_flex = cfg_.hand.flexor.max_force_n;
   auto to_n = [&](int i, std::uint16_t v) { return plant_.motor(i).max_force_n * float(v) / float(kFullScale); };
-  (void)fmax_flex;
 
   if (fault_ != Fault::None && is_motion(cmd)) return Status::FaultLatched;
 
