@@ -363,3 +363,18 @@ def test_hand_model_parameters_are_configurable():
 def test_an_unknown_parameter_is_refused_with_its_name():
     with pytest.raises(RuntimeError, match="flexor.speed=1.0"):
         Simulator(params={"flexor.speed": 1.0})
+
+
+def test_a_simulator_that_dies_is_a_link_error_not_a_hang():
+    s = Simulator(speed=1.0)
+    h = Hand(s.url, keepalive=False, watchdog_ms=0, timeout_s=0.05, retries=1)
+    try:
+        assert h.ping() > 0
+        s.stop()
+        t0 = time.monotonic()
+        with pytest.raises(HandLinkError):  # HandTimeoutError or an I/O error, both link errors
+            h.status()
+        assert time.monotonic() - t0 < 2.0
+    finally:
+        h.disconnect(safe=False)
+        s.stop()
