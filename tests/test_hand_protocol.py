@@ -144,13 +144,14 @@ def test_decode_of_arbitrary_bytes_raises_only_frame_errors(data):
 @settings(max_examples=300, deadline=None)
 def test_reader_on_arbitrary_streams_is_bounded_and_total(chunks):
     r = P.FrameReader()
-    delimiters = 0
+    delimiters = events = 0
     for c in chunks:
         delimiters += c.count(0)
         for ev in r.feed(c):
             assert isinstance(ev, (P.Frame, FrameError))
-        assert r.pending <= sum(len(c) for c in chunks)
+            events += 1
         assert len(r._buf) <= P.MAX_ENCODED
+    assert events <= delimiters  # at most one event per delimiter (empty frames give none)
 
 
 @given(st.integers(0, 255), st.integers(0, 255), st.binary(max_size=P.MAX_PAYLOAD))
