@@ -126,3 +126,20 @@ def test_cli_runs_a_tiny_study(tmp_path, capsys):
     assert (tmp_path / "ev" / "results.json").exists()
     code = main(["evaluate", "--only", "rubber-1", "--objects", "extra", "--out", str(tmp_path / "x")])
     assert code == 2
+
+
+def test_failure_causes_are_attributed_in_order():
+    pytest.importorskip("cvs_embedded._core")
+    from dataclasses import replace
+
+    from cvs_embedded.sim.study import failure_cause
+
+    base = replace(_result("PM", "PL"), silhouette_short_m=0.08, silhouette_long_m=0.25,
+                   seed_sources={"laser": 10})
+    assert failure_cause(replace(base, pred="PM")) is None
+    assert failure_cause(replace(base, pred=None)) == "no decision"
+    assert failure_cause(replace(base, reading_m=0.36, true_distance_m=0.30)) == "distance misread"
+    # a 10 cm cylinder whose silhouette is 8.7 cm: even perfect segmentation says PM, not PL
+    assert failure_cause(replace(base, truth="PL", pred="PM", silhouette_short_m=0.087)) == "perspective (silhouette)"
+    assert failure_cause(replace(base, seed_sources={"centre": 8, "laser": 2})) == "laser spot not used"
+    assert failure_cause(base) == "segmentation"

@@ -320,6 +320,36 @@ def _err_stats(e: np.ndarray) -> dict[str, float]:
             "p90_abs": float(np.percentile(a, 90)), "within_10pct": float(np.mean(a <= 0.10))}
 
 
+CAUSES = ("no decision", "distance misread", "perspective (silhouette)", "laser spot not used", "segmentation")
+
+
+def failure_cause(r: TrialResult) -> str | None:
+    """Why a trial got the wrong grasp (None when right), the first that applies of:
+
+    * no decision -- too few frames measured (no echo, no region);
+    * distance misread -- the median reading is more than 10 % off the true distance;
+    * perspective (silhouette) -- even a perfect segmentation (the image silhouette through the
+      pinhole at the true distance) gives the wrong grasp: round objects' narrower silhouette, the
+      top face seen from above, truncation by the frame;
+    * laser spot not used -- most frames seeded the region from the image centre, not the spot;
+    * segmentation -- the rest: the region was not the object's silhouette.
+    """
+    if r.correct:
+        return None
+    if r.pred is None:
+        return "no decision"
+    if r.reading_m is None or abs(r.reading_m / r.true_distance_m - 1.0) > 0.10:
+        return "distance misread"
+    from ..grasp import select_grasp
+
+    if str(select_grasp(r.silhouette_short_m, r.silhouette_long_m)) != r.truth:
+        return "perspective (silhouette)"
+    n_seed = sum(r.seed_sources.values())
+    if n_seed and r.seed_sources.get("laser", 0) < 0.5 * n_seed:
+        return "laser spot not used"
+    return "segmentation"
+
+
 def summarise(results: Sequence[TrialResult], cfg: StudyConfig) -> dict[str, Any]:
     groups: dict[str, dict[str, float]] = {"all": _acc(results)}
     for d in cfg.distances:
@@ -361,9 +391,14 @@ def summarise(results: Sequence[TrialResult], cfg: StudyConfig) -> dict[str, Any
     reasons = Counter()
     for r in results:
         reasons.update(r.reasons)
+    causes: dict[str, dict[str, int]] = {}
+    for c in cfg.conditions:
+        cnt = Counter(failure_cause(r) for r in results if r.condition == c)
+        cnt.pop(None, None)
+        causes[c] = {k: cnt.get(k, 0) for k in CAUSES}
     return {"groups": groups, "confusion": {"labels_true": list(GRASPS), "labels_pred": labels,
                                             "counts": conf.tolist()},
-            "size_errors": sizes, "per_object": per_object, "fig8": dict(fig8), "frame_outcomes": dict(reasons),
+            "size_errors": sizes, "per_object": per_object, "failure_causes": causes, "fig8": dict(fig8), "frame_outcomes": dict(reasons),
             "sonar_on_target": float(np.mean([r.sonar_on_target for r in results])) if results else float("nan"),
             "laser_on_target": float(np.mean([r.laser_on_target for r in results])) if results else float("nan"),
             "paper": PAPER}
@@ -409,6 +444,11 @@ def format_report(summary: dict[str, Any], cfg: StudyConfig) -> str:
     grasp_of = {o.name: o.grasp for o in cfg.object_list()}
     for name, accs in summary["per_object"].items():
         L.append(f"{name:22s}{grasp_of.get(name, ''):>4s}" + "".join(f"{accs.get(c, float('nan')):13.0f}%" for c in cols))
+    L.append("")
+    L.append("causes of wrong grasps (trials)")
+    L.append(f"{'':12s}" + "".join(f"{c:>26s}" for c in CAUSES))
+    for cond, cnt in summary.get("failure_causes", {}).items():
+        L.append(f"{cond:12s}" + "".join(f"{cnt.get(c, 0):26d}" for c in CAUSES))
     L.append("")
     fo = summary["frame_outcomes"]
     tot = sum(fo.values()) or 1
