@@ -24,7 +24,7 @@ from .config import Config, load_config
 from .control.emg import calibrate_channel, calibrated_params
 from .control.state import State
 from .controller import Controller, EventLog
-from .io.scene_sim import SceneCamera, SceneUltrasound, SyntheticScene, TargetObject, table2_objects
+from .io.scene_sim import SceneCamera, SceneUltrasound, Sim3dScene, SyntheticScene, TargetObject, table2_objects
 from .io.virtual_user import SubjectProfile, VirtualEmg, simulate_calibration, virtual_subjects
 
 __all__ = ["TrialResult", "run_experiment", "summarise", "format_table", "PAPER", "write_plots",
@@ -125,10 +125,14 @@ class _World:
 def run_experiment(*, subjects: Sequence[SubjectProfile], blocks: Sequence[str] = ("A1", "A2"),
                    objects: Optional[Sequence[TargetObject]] = None, mode: str = "rolling",
                    config: Config | str | None = None, hand=None, speed: float = 8.0, seed: int = 0,
-                   camera_size: tuple[int, int] = (320, 240), progress: Optional[Callable[[TrialResult], None]] = None,
-                   max_trial_s: float = 45.0) -> list[TrialResult]:
+                   camera_size: tuple[int, int] = (640, 480), progress: Optional[Callable[[TrialResult], None]] = None,
+                   max_trial_s: float = 45.0, scene: str = "sim3d", condition: str = "plain") -> list[TrialResult]:
     """Run ``len(subjects) x len(blocks) x len(objects)`` trials. ``hand`` is a connected
-    :class:`cvs_embedded.hand.Hand` (on the firmware simulator for ``sim_set_object``)."""
+    :class:`cvs_embedded.hand.Hand` (on the firmware simulator for ``sim_set_object``). ``scene`` is
+    ``"sim3d"`` (the accuracy study's 3-D scene and SRF04 model) or ``"synthetic"`` (flat shaded
+    silhouettes, faster)."""
+    if scene not in ("sim3d", "synthetic"):
+        raise ValueError(f"scene must be 'sim3d' or 'synthetic', got {scene!r}")
     from . import Camera, Vision
 
     cfg = load_config(config)
@@ -143,11 +147,12 @@ def run_experiment(*, subjects: Sequence[SubjectProfile], blocks: Sequence[str] 
         ep = calibrated_params(cfg.emg, calibrate_channel(*cal["flexor"], cfg.emg),
                                calibrate_channel(*cal["extensor"], cfg.emg))
         user = VirtualEmg(prof, sample_rate_hz=ep.sample_rate_hz, seed=seed * 1000 + si + 1)
-        scene = SyntheticScene(cam, seed=seed * 1000 + si + 2)
+        world = (Sim3dScene(cam, seed=seed * 1000 + si + 2, condition=condition) if scene == "sim3d"
+                 else SyntheticScene(cam, seed=seed * 1000 + si + 2))
         ctl: Controller
         clock = lambda: ctl.perceive_t_s  # noqa: E731
-        ctl = Controller(emg=user, vision=vision, hand=hand, camera=SceneCamera(scene, clock),
-                         ultrasound=SceneUltrasound(scene, clock), config=cfg, mode=mode, emg_params=ep)
+        ctl = Controller(emg=user, vision=vision, hand=hand, camera=SceneCamera(world, clock),
+                         ultrasound=SceneUltrasound(world, clock), config=cfg, mode=mode, emg_params=ep)
         ctl.step()
         anchor = [time.monotonic(), ctl.now_s]
 
@@ -160,20 +165,35 @@ def run_experiment(*, subjects: Sequence[SubjectProfile], blocks: Sequence[str] 
             elif ahead < -0.02:
                 anchor[0], anchor[1] = time.monotonic(), ctl.now_s
 
+        # the subject's whole session, planned ahead so that the scene can render it in the background
+        plan = []
         for bi, block in enumerate(blocks):
-            order = rng.permutation(len(objs))
-            for ti, oi in enumerate(order):
-                r = _run_trial(ctl, user, scene, prof, objs[oi], DISTANCES_M.get(block, 0.4), cfg, hand, rng,
-                               pace, max_trial_s)
+            for ti, oi in enumerate(rng.permutation(len(objs))):
+                plan.append((bi, ti, objs[oi], DISTANCES_M.get(block, 0.4), bool(rng.random() < prof.aim_skill)))
+        prefetch = getattr(world, "prefetch", None)
+        ahead = 2
+        try:
+            for _, _, obj, dist, good in plan[:ahead]:
+                if prefetch:
+                    prefetch(obj, dist, good)
+            for k, (bi, ti, obj, dist, good) in enumerate(plan):
+                if prefetch and k + ahead < len(plan):
+                    _, _, o2, d2, g2 = plan[k + ahead]
+                    prefetch(o2, d2, g2)
+                r = _run_trial(ctl, user, world, prof, obj, dist, cfg, hand, rng, pace, max_trial_s, first_aim_good=good)
                 r.subject, r.block, r.trial = prof.name, bi + 1, ti + 1
                 results.append(r)
                 if progress is not None:
                     progress(r)
+        finally:
+            if hasattr(world, "close"):
+                world.close()
     return results
 
 
-def _run_trial(ctl: Controller, user: VirtualEmg, scene: SyntheticScene, prof: SubjectProfile,
-               obj: TargetObject, distance_m: float, cfg: Config, hand, rng, pace, max_trial_s: float) -> TrialResult:
+def _run_trial(ctl: Controller, user: VirtualEmg, scene, prof: SubjectProfile,
+               obj: TargetObject, distance_m: float, cfg: Config, hand, rng, pace, max_trial_s: float,
+               first_aim_good: bool = True) -> TrialResult:
     world = _World()
     log: EventLog = ctl.log
     n_log = len(log.events)
@@ -186,7 +206,7 @@ def _run_trial(ctl: Controller, user: VirtualEmg, scene: SyntheticScene, prof: S
         return max(0.1, float(rng.normal(prof.reaction_s, prof.reaction_sd_s)))
 
     def aim_and_trigger(t_start: float, aim_s: float) -> None:
-        good = bool(rng.random() < prof.aim_skill)
+        good = first_aim_good if st["attempts"] == 0 else bool(rng.random() < prof.aim_skill)
         scene.set_trial(obj, distance_m, t_start, t_start + 0.6 * aim_s, aim_good=good)
         t_trig = t_start + aim_s
         st["attempts"] += 1

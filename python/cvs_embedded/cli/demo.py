@@ -41,7 +41,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "their extensors and close with their flexors; the controller estimates the "
                                    "grasp and drives the firmware simulator over a pty. Prints per-subject and "
                                    "overall results next to the paper's and writes plots.")
-    p.add_argument("--subjects", type=_count, default=3, help="number of virtual subjects (default 3; the paper: 13)")
+    p.add_argument("--subjects", type=_count, default=2, help="number of virtual subjects (default 2; the paper: 13)")
     p.add_argument("--blocks", default="A1", help="comma-separated target locations A1 (0.30 m), A2 (0.45 m); "
                                                   "one block of 18 trials each (default A1; the paper: A1,A2)")
     p.add_argument("--trials", type=_count, help="objects per block (default: all 18)")
@@ -49,6 +49,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--mode", choices=("rolling", "paper", "both"), default=None,
                    help="estimation mode (default from [control] mode: rolling); 'both' runs each")
     p.add_argument("--speed", type=_positive, default=10.0, help="simulation speed vs real time (default 10)")
+    p.add_argument("--scene", choices=("sim3d", "synthetic"), default="sim3d",
+                   help="sim3d: the accuracy study's 3-D scenes and SRF04 model (default); "
+                        "synthetic: flat shaded silhouettes (faster)")
+    p.add_argument("--condition", default="plain", help="sim3d scene condition: plain, textured, clutter, dim")
+    p.add_argument("--camera-size", default="640x480", metavar="WxH",
+                   help="camera resolution (default 640x480; 320x240 is the embedded profile)")
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--out", default="cvs-demo", help="directory for plots and results.json (default ./cvs-demo)")
     p.add_argument("--no-plots", action="store_true")
@@ -86,12 +92,16 @@ def run(args: argparse.Namespace) -> int:
     modes = ("rolling", "paper") if args.mode == "both" else ((args.mode or cfg.control.mode),)
     subjects = virtual_subjects(n_subj, seed=args.seed)
     out = Path(args.out)
-    report: dict = {"subjects": n_subj, "blocks": list(blocks), "objects": len(objs), "speed": args.speed,
+    report: dict = {"scene": args.scene, "condition": args.condition, "subjects": n_subj, "blocks": list(blocks), "objects": len(objs), "speed": args.speed,
                     "seed": args.seed, "modes": {}}
     try:
         sim = Simulator(speed=args.speed, seed=args.seed)
     except FileNotFoundError as exc:
         raise CliError(str(exc)) from None
+    try:
+        w, h = (int(v) for v in args.camera_size.lower().split("x"))
+    except ValueError:
+        raise CliError(f"--camera-size: expected WxH, e.g. 640x480, got {args.camera_size!r}") from None
     n_total = n_subj * len(blocks) * len(objs)
     with sim:
         # the hand's watchdog runs on the simulator's (sped-up) clock: keep it off in a sped-up run
@@ -111,7 +121,8 @@ def run(args: argparse.Namespace) -> int:
                         print(f"[{_d[0]:>3}/{n_total}]" + _progress_line(r), flush=True)
 
                 results = run_experiment(subjects=subjects, blocks=blocks, objects=objs, mode=mode, config=cfg,
-                                         hand=hand, speed=args.speed, seed=args.seed, progress=progress)
+                                         hand=hand, speed=args.speed, seed=args.seed, progress=progress,
+                                         scene=args.scene, condition=args.condition, camera_size=(w, h))
                 summary = summarise(results)
                 print()
                 print(format_table(summary, mode))

@@ -17,7 +17,7 @@ import numpy as np
 
 from .base import DistanceSource, Frame, FrameSource, Ping, US_PER_CM
 
-__all__ = ["TargetObject", "table2_objects", "SyntheticScene", "SceneCamera", "SceneUltrasound"]
+__all__ = ["TargetObject", "table2_objects", "SyntheticScene", "Sim3dScene", "SceneCamera", "SceneUltrasound"]
 
 
 @dataclass(frozen=True)
@@ -161,3 +161,105 @@ class SceneUltrasound(DistanceSource):
         t = self._clock()
         echo = self.scene.echo_at(t)
         return Ping(t, echo_to_distance_m(echo), echo)
+
+
+def _render_sim3d(key: tuple, distance_m: float, aim_good: bool, seed: int, cam: tuple, poses: int, ss: int,
+                  condition: str) -> tuple[list[np.ndarray], list[Optional[float]]]:
+    """Render one trial's frames and SRF04 readings (module level: runs in a worker process)."""
+    from dataclasses import replace as _replace
+
+    from ..sim import Intrinsics, Motion, simulate_trial
+    from ..sim import table2_objects as sim_objects
+
+    spec = {(o.grasp, round(o.short_m, 4), round(o.long_m, 4)): o for o in sim_objects()}[key]
+    motion = Motion() if aim_good else _replace(Motion(), laser_aim_deg=3.5)
+    tr = simulate_trial(spec, distance_m, condition, seed=seed, n_frames=poses, intrinsics=Intrinsics(*cam),
+                        motion=motion, ss=ss)
+    return [f.image for f in tr.frames], [f.distance_m for f in tr.frames]
+
+
+class Sim3dScene:
+    """The accuracy study's 3-D scene and SRF04 model (:mod:`cvs_embedded.sim`) as a closed-loop world.
+
+    For each trial :func:`cvs_embedded.sim.simulate_trial` renders ``poses`` frames of the target on
+    the table (hand tremor, aiming error, sensor noise) with the SRF04 reading of each frame; they
+    are served by time once the user is on target. While the user is still moving onto the target
+    no frame is delivered (the 3-D rig only models the aimed hand). A badly aimed trial uses a
+    ten times larger laser aiming error. ``prefetch()`` renders upcoming trials in a worker
+    process while the current one runs.
+    """
+
+    def __init__(self, camera, *, seed: int = 0, poses: int = 3, supersample: int = 2, condition: str = "plain"):
+        from ..sim import CONDITIONS
+
+        if condition not in CONDITIONS:
+            raise ValueError(f"condition must be one of {', '.join(CONDITIONS)}, got {condition!r}")
+        self.camera = camera
+        self.condition = condition
+        self._rng = np.random.default_rng(seed)
+        self._poses = poses
+        self._ss = supersample
+        self.target: Optional[TargetObject] = None
+        self.distance_m = 0.4
+        self._frames: list[np.ndarray] = []
+        self._readings: list[Optional[float]] = []
+        self._on_target_at = 0.0
+        self._pool = None
+        self._pending: list[tuple[tuple, object]] = []
+
+    @staticmethod
+    def _key(obj: TargetObject) -> tuple:
+        return (obj.grasp, round(obj.short_m, 4), round(obj.long_m, 4))
+
+    def _cam(self) -> tuple:
+        c = self.camera
+        return (c.width, c.height, c.fx, c.fy, c.cx, c.cy)
+
+    def prefetch(self, obj: TargetObject, distance_m: float, aim_good: bool = True) -> None:
+        """Queue a trial for rendering in the background (consumed by the matching set_trial())."""
+        if self._pool is None:
+            import multiprocessing
+            from concurrent.futures import ProcessPoolExecutor
+
+            self._pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"))
+        key = (self._key(obj), round(distance_m, 4), bool(aim_good))
+        fut = self._pool.submit(_render_sim3d, key[0], distance_m, aim_good, int(self._rng.integers(1 << 30)),
+                                self._cam(), self._poses, self._ss, self.condition)
+        self._pending.append((key, fut))
+
+    def close(self) -> None:
+        if self._pool is not None:
+            for _, f in self._pending:
+                f.cancel()
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+            self._pending = []
+
+    def set_trial(self, obj: TargetObject, distance_m: float, aim_start_s: float, on_target_s: float,
+                  aim_good: bool = True, sonar_miss_p: float = 0.0) -> None:
+        key = (self._key(obj), round(distance_m, 4), bool(aim_good))
+        hit = next((i for i, (k, _) in enumerate(self._pending) if k == key), None)
+        if hit is not None:
+            _, fut = self._pending.pop(hit)
+            frames, readings = fut.result()
+        else:
+            frames, readings = _render_sim3d(key[0], distance_m, aim_good, int(self._rng.integers(1 << 30)),
+                                             self._cam(), self._poses, self._ss, self.condition)
+        self.target, self.distance_m = obj, distance_m
+        self._frames, self._readings = frames, readings
+        self._on_target_at = on_target_s
+        _ = (aim_start_s, sonar_miss_p)  # the SRF04 model decides by itself when the beam misses
+
+    def _i(self, t_s: float) -> int:
+        return int((t_s - self._on_target_at) * 7) % len(self._frames)
+
+    def frame_at(self, t_s: float) -> Optional[np.ndarray]:
+        if self.target is None or t_s < self._on_target_at:
+            return None
+        return self._frames[self._i(t_s)]
+
+    def echo_at(self, t_s: float) -> Optional[float]:
+        if self.target is None:
+            return None
+        d = self._readings[self._i(max(t_s, self._on_target_at))]
+        return None if d is None else d * 100.0 * US_PER_CM * 1e-6
