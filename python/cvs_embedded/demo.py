@@ -106,6 +106,19 @@ def _functional(expected: str, got: Optional[str]) -> bool:
     return (expected, got) in (("B", "TS"),)
 
 
+def _world_call(st: dict, fn: Callable[[], object]) -> bool:
+    """A call the simulated world makes on the hand (placing the object, reading its state): a link
+    error fails the trial, it does not stop the experiment."""
+    from .hand.errors import HandError
+
+    try:
+        fn()
+        return True
+    except HandError as exc:
+        st["failure"] = st["failure"] or f"hand link: {exc}"
+        return False
+
+
 class _World:
     """Schedules the virtual user's actions on the EMG clock."""
 
@@ -227,8 +240,9 @@ def _run_trial(ctl: Controller, user: VirtualEmg, scene, prof: SubjectProfile,
         if fits and rng.random() >= miss_p and hand is not None and hasattr(hand, "sim_set_object"):
             e = hand.grasp(grasp)
             contacts = contact_positions(grasp, obj, cfg, e.preshape_pct, e.force_pct)
-            hand.sim_set_object(contacts, mass_g=int(obj.mass_g), friction=0.8, lift_delay_ms=400)
-            st["placed"] = True
+            if _world_call(st, lambda: hand.sim_set_object(contacts, mass_g=int(obj.mass_g), friction=0.8,
+                                                           lift_delay_ms=400)):
+                st["placed"] = True
         elif not fits:
             st["failure"] = "grasp too small for the object"
         else:
@@ -256,7 +270,7 @@ def _run_trial(ctl: Controller, user: VirtualEmg, scene, prof: SubjectProfile,
     def on_open(t: float) -> None:
         st["t_open"] = t
         if st["placed"] and hand is not None:
-            world.at(t + 1.0, lambda: hand.sim_set_object(None))
+            world.at(t + 1.0, lambda: _world_call(st, lambda: hand.sim_set_object(None)))
 
     def on_failed_estimate(t: float) -> None:
         if st["attempts"] >= 3:
@@ -291,9 +305,9 @@ def _run_trial(ctl: Controller, user: VirtualEmg, scene, prof: SubjectProfile,
             for _ in ctl.sm.reset(ctl.now_s):
                 pass
             if hand is not None:
-                hand.neutral()
+                _world_call(st, hand.neutral)
                 if st["placed"]:
-                    hand.sim_set_object(None)
+                    _world_call(st, lambda: hand.sim_set_object(None))
             break
     trial_events = log.events[n_log:]
     lat = [e for e in trial_events if e["kind"] == "latency"]

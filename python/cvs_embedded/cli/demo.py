@@ -105,7 +105,9 @@ def run(args: argparse.Namespace) -> int:
     n_total = n_subj * len(blocks) * len(objs)
     with sim:
         # the hand's watchdog runs on the simulator's (sped-up) clock: keep it off in a sped-up run
-        with Hand(sim.url, config=cfg, watchdog_ms=0 if args.speed > 1 else None) as hand:
+        # a shared 2-core machine can be slow to schedule the simulator: allow 0.5 s per reply
+        with Hand(sim.url, config=cfg, watchdog_ms=0 if args.speed > 1 else None,
+                  timeout_s=max(0.5, cfg.hand_link.timeout_s)) as hand:
             v = hand.version_info
             print(f"firmware simulator {sim.url} (pid {sim.proc.pid}): {v.model} firmware "
                   f"{'.'.join(map(str, v.firmware))}, protocol {v.protocol}; speed x{args.speed:g}")
