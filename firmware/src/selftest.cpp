@@ -51,6 +51,26 @@ alignas(Pipeline) std::uint8_t g_pipeline_storage[sizeof(Pipeline)];
 
 int g_failures = 0;
 
+// Per-stage instruction counts, when the core marks its stage boundaries: a core built with
+// stage marks calls cvs_stage_mark(k) at the end of stage k (weak reference, no cost otherwise).
+constexpr int kStages = 8;
+const char* const kStageNames[kStages] = {"setup", "laser", "threshold", "edge_map", "label_background",
+                                          "label_foreground", "pick_target", "measure_target"};
+std::uint64_t g_marks[kStages];
+bool g_marked = false;
+}  // namespace
+}  // namespace cvs::fw
+
+extern "C" void cvs_stage_mark(int k) {
+  if (k >= 0 && k < cvs::fw::kStages) {
+    cvs::fw::g_marks[k] = cvs::fw::instructions();
+    cvs::fw::g_marked = true;
+  }
+}
+
+namespace cvs::fw {
+namespace {
+
 void fail(const char* what, const char* detail = "") {
   ++g_failures;
   Line().s("FAIL ").s(what).s(" ").s(detail).end();
@@ -88,6 +108,7 @@ Measurement measure_one(Pipeline& p, const vec::Frame& f, int reading) {
   const ImageView view = ImageView::packed(g_frame, kW, kH);
   stack_paint();
   const std::size_t base = stack_in_use();
+  g_marked = false;
   const std::uint64_t t0 = instructions();
   const Measurement m = p.vision.measure(view, f.readings_m[reading], nullptr);
   const std::uint64_t t1 = instructions();
@@ -107,6 +128,16 @@ Measurement measure_one(Pipeline& p, const vec::Frame& f, int reading) {
   Line b;
   b.s("budget frame").k("id").s(f.id).k("reading").i(reading).k("instructions").u(t1 - t0);
   b.k("stack_bytes").u(own).end();
+  if (g_marked && counts_instructions() && m.found) {
+    Line st;
+    st.s("budget stages").k("id").s(f.id).k("reading").i(reading);
+    std::uint64_t prev = t0;
+    for (int k = 0; k < kStages; ++k) {
+      st.k(kStageNames[k]).u(g_marks[k] - prev);
+      prev = g_marks[k];
+    }
+    st.end();
+  }
   return m;
 }
 

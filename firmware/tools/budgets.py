@@ -62,6 +62,9 @@ def run_image(elf: Path) -> dict:
             f = fields(line)
             info["stack"].append(int(f["stack_bytes"]))
             info.setdefault("per_frame", []).append((f["id"], int(f["instructions"])))
+        elif line.startswith("budget stages"):
+            f = fields(line)
+            info.setdefault("stages", []).append({k: int(v) for k, v in f.items() if k not in ("id", "reading")})
         elif line.startswith("budget summary"):
             info["summary"] = {k: (int(v) if v.isdigit() else v) for k, v in fields(line).items()}
         elif line.startswith("budget emg"):
@@ -115,6 +118,7 @@ def main(argv: list[str] | None = None) -> int:
             "instructions_median": med, "instructions_max": mx, "frames": len(instr),
             "ms_at_480MHz": mx / CLOCK_HZ * 1e3, "emg_instructions_per_sample": float(info.get("emg", {}).get(
                 "instructions_per_sample", "nan")), "passed": info["passed"], "pixels": w * h,
+            "stages": info.get("stages", []),
         })
 
     print("Embedded budgets (Cortex-M7 build, QEMU mps2-an500, -icount shift=0; SysTick = 40 instructions/tick)")
@@ -138,6 +142,18 @@ def main(argv: list[str] | None = None) -> int:
                   f"{'within' if mem_ok else 'OVER'} 512 KiB (with the frame buffer and every pipeline object: "
                   f"{kib(r['working_memory'] + r['frame_buffer'] + r['pipeline_objects'])}); "
                   f"instructions {r['instructions_max'] / 1e6:.2f} M {'within' if ins_ok else 'OVER'} 7 M")
+    for r in rows:
+        if not r["stages"]:
+            continue
+        names = list(r["stages"][0])
+        med = {n: statistics.median(st[n] for st in r["stages"]) for n in names}
+        total = sum(med.values())
+        print()
+        print(f"per stage on the Cortex-M7 at {r['profile']} (median over {len(r['stages'])} frames, the core's stage marks):")
+        print("| stage | instructions | share |")
+        print("|---|---|---|")
+        for n in names:
+            print(f"| {n} | {med[n] / 1e6:.3f} M | {100 * med[n] / total:.0f} % |")
     if args.json:
         args.json.write_text(json.dumps(rows, indent=2) + "\n")
     return 0 if all(r["passed"] for r in rows) else 1
