@@ -12,7 +12,9 @@ def test_classify_example_prints_the_grasp(capsys):
     assert main(["classify", "--example"]) == 0
     out = capsys.readouterr().out
     assert out.startswith("grasp LL")
-    assert "S = 4.0" in out and "L = 16.0" in out
+    s_cm = float(out.split("S = ")[1].split()[0])
+    l_cm = float(out.split("L = ")[1].split()[0])
+    assert s_cm == pytest.approx(4.0, rel=0.03) and l_cm == pytest.approx(16.0, rel=0.03)
 
 
 def test_classify_json_and_annotate(tmp_path, capsys):

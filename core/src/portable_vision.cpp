@@ -456,21 +456,6 @@ bool PortableVision::label_background(int w, int h, const LaserSpot& spot, float
   // closing of the edge map into work_a_
   const std::size_t n = static_cast<std::size_t>(cur_words_) * h;
   std::memcpy(work_a_, edges_, n * sizeof(std::uint64_t));
-  if (spot.found) {  // ignore the spot's own outline (the raw edges_ keep it for the extents)
-    const float r = laser_clear_radius(spot);
-    const int ya = std::max(0, static_cast<int>(std::floor(spot.y - r)));
-    const int yb = std::min(h - 1, static_cast<int>(std::ceil(spot.y + r)));
-    const int xa = std::max(0, static_cast<int>(std::floor(spot.x - r)));
-    const int xb = std::min(w - 1, static_cast<int>(std::ceil(spot.x + r)));
-    for (int y = ya; y <= yb; ++y) {
-      std::uint64_t* row = work_a_ + static_cast<std::size_t>(y) * cur_words_;
-      const float dy = static_cast<float>(y) - spot.y;
-      for (int x = xa; x <= xb; ++x) {
-        const float dx = static_cast<float>(x) - spot.x;
-        if (dx * dx + dy * dy <= r * r) row[x >> 6] &= ~(std::uint64_t{1} << (x & 63));
-      }
-    }
-  }
   const std::uint64_t lm = last_word_mask(w);
   morph<true>(work_a_, work_b_, cur_words_, h, cfg_.close_radius_px, lm);
   morph<false>(work_a_, work_b_, cur_words_, h, cfg_.close_radius_px, lm);
@@ -478,20 +463,43 @@ bool PortableVision::label_background(int w, int h, const LaserSpot& spot, float
   if (!extract_and_link(work_a_, cur_words_, w, h, /*invert=*/true, /*diag=*/false, runs_, row_start_, max_runs_,
                         n_runs_))
     return false;
-  // the region under the seed is kept when it looks like an object cut by the frame border
+  // The region under the seed is kept when it looks like an object cut by the frame border. When
+  // the seed sits in the laser spot's own little region, the region around the spot counts.
   std::int32_t keep = -1;
-  const int ix = static_cast<int>(std::lround(sx)), iy = static_cast<int>(std::lround(sy));
-  if (iy >= 0 && iy < h && ix >= 0 && ix < w) {
+  std::int32_t seed_root = -1;
+  auto root_at = [&](float fx, float fy) -> std::int32_t {
+    const int ix = static_cast<int>(std::lround(fx)), iy = static_cast<int>(std::lround(fy));
+    if (iy < 0 || iy >= h || ix < 0 || ix >= w) return -1;
     const std::int32_t i = run_at(runs_, row_start_, ix, iy);
-    if (i >= 0) {
-      const Run& root = runs_[runs_[i].parent];
-      const unsigned sides = root.sides;
-      const bool one_side = sides != 0 && (sides & (sides - 1)) == 0;
-      const int side_len = (sides & 3) ? w : h;
-      if (one_side && root.contact <= cfg_.cut_object_max_fraction * side_len &&
-          root.area <= cfg_.cut_object_max_fraction * static_cast<float>(w) * h)
-        keep = runs_[i].parent;
+    return i < 0 ? -1 : runs_[i].parent;
+  };
+  seed_root = root_at(sx, sy);
+  const float r = laser_clear_radius(spot);
+  if (spot.found && (seed_root < 0 || runs_[seed_root].area <= 3.2f * r * r)) {
+    std::int32_t votes_root[8];
+    int votes[8] = {};
+    int n_roots = 0;
+    for (int k = 0; k < 8; ++k) {
+      const float a = 0.785398163f * static_cast<float>(k);
+      const std::int32_t rt = root_at(sx + (r + 1.0f) * std::cos(a), sy + (r + 1.0f) * std::sin(a));
+      if (rt < 0 || rt == seed_root) continue;
+      int j = 0;
+      while (j < n_roots && votes_root[j] != rt) ++j;
+      if (j == n_roots) { votes_root[n_roots++] = rt; }
+      ++votes[j];
     }
+    int best = -1;
+    for (int j = 0; j < n_roots; ++j) if (votes[j] >= 3 && (best < 0 || votes[j] > votes[best])) best = j;
+    if (best >= 0) seed_root = votes_root[best];
+  }
+  if (seed_root >= 0) {
+    const Run& root = runs_[seed_root];
+    const unsigned sides = root.sides;
+    const bool one_side = sides != 0 && (sides & (sides - 1)) == 0;
+    const int side_len = (sides & 3) ? w : h;
+    if (one_side && root.contact <= cfg_.cut_object_max_fraction * side_len &&
+        root.area <= cfg_.cut_object_max_fraction * static_cast<float>(w) * h)
+      keep = seed_root;
   }
   // foreground = all pixels minus the background regions, then opened
   for (int y = 0; y < h; ++y) {
@@ -558,23 +566,32 @@ void PortableVision::measure_target(std::int32_t root, int w, int h, float dista
   m.area_px = static_cast<std::int32_t>(n);
   if (n < cfg_.min_region_px) { m.reason = Reason::RegionTooSmall; return; }
   if (n > cfg_.max_region_fraction * static_cast<double>(w) * h) { m.reason = Reason::RegionTooLarge; return; }
-  const double mx = sx / n, my = sy / n;
-  Eigen::Matrix2d cov;
-  cov(0, 0) = sxx / n - mx * mx;
-  cov(1, 1) = syy / n - my * my;
-  cov(0, 1) = cov(1, 0) = sxy / n - mx * my;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);  // fixed size: no heap
-  Eigen::Vector2d u = es.eigenvectors().col(1);             // largest eigenvalue: long axis
-  if (u.x() < 0 || (u.x() == 0 && u.y() < 0)) u = -u;
-  const Eigen::Vector2d v(-u.y(), u.x());
+  Eigen::Vector2d u, v;
+  double mx = 0, my = 0;
+  auto axes_from_moments = [&](double n0, double sx0, double sy0, double sxx0, double syy0, double sxy0) {
+    mx = sx0 / n0;
+    my = sy0 / n0;
+    Eigen::Matrix2d cov;
+    cov(0, 0) = sxx0 / n0 - mx * mx;
+    cov(1, 1) = syy0 / n0 - my * my;
+    cov(0, 1) = cov(1, 0) = sxy0 / n0 - mx * my;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);  // fixed size: no heap
+    u = es.eigenvectors().col(1);                             // largest eigenvalue: long axis
+    if (u.x() < 0 || (u.x() == 0 && u.y() < 0)) u = -u;
+    v = Eigen::Vector2d(-u.y(), u.x());
+  };
+  axes_from_moments(n, sx, sy, sxx, syy, sxy);
   // extents of the outer boundary (band included) and of the inner one (non-edge pixels)
-  double ou0 = 1e30, ou1 = -1e30, ov0 = 1e30, ov1 = -1e30;
-  double iu0 = 1e30, iu1 = -1e30, iv0 = 1e30, iv1 = -1e30;
-  bool inner = false;
+  double ou0, ou1, ov0, ov1, iu0, iu1, iv0, iv1;
+  bool inner;
   auto project = [&](double x, double y, double& pu, double& pv) {
     pu = (x - mx) * u.x() + (y - my) * u.y();
     pv = (x - mx) * v.x() + (y - my) * v.y();
   };
+  for (int pass = 0; pass < 2; ++pass) {
+  ou0 = iu0 = ov0 = iv0 = 1e30;
+  ou1 = iu1 = ov1 = iv1 = -1e30;
+  inner = false;
   for (std::int32_t i = 0; i < n_runs_; ++i) {
     const Run& r = runs_[i];
     if (r.parent != root) continue;
@@ -647,6 +664,39 @@ void PortableVision::measure_target(std::int32_t root, int w, int h, float dista
     }
     if (nu1 >= nu0) { ou0 = nu0; ou1 = nu1; }
     if (nv1 >= nv0) { ov0 = nv0; ov1 = nv1; }
+    if (pass == 0) {
+      // Second pass: the axes again from the moments of the region clipped to the robust
+      // ranges, so that a blob joined at one end (a cast shadow at the base) does not tilt them.
+      double cn = 0, csx = 0, csy = 0, csxx = 0, csyy = 0, csxy = 0;
+      for (std::int32_t i = 0; i < n_runs_; ++i) {
+        const Run& r = runs_[i];
+        if (r.parent != root) continue;
+        // projections are linear in x along the run: clip [x0, x1] to both slabs
+        double xa = r.x0, xb = r.x1;
+        auto clip = [&](double px0, double dpdx, double lo, double hi) {
+          if (std::fabs(dpdx) < 1e-12) { if (px0 < lo || px0 >= hi) xb = xa - 1; return; }
+          double t0 = (lo - px0) / dpdx, t1 = (hi - px0) / dpdx;
+          if (t0 > t1) std::swap(t0, t1);
+          xa = std::max(xa, r.x0 + std::ceil(t0));
+          xb = std::min(xb, r.x0 + std::floor(t1));
+        };
+        double pu0, pv0;
+        project(r.x0, r.y, pu0, pv0);
+        clip(pu0, u.x(), ulo, uhi);
+        clip(pv0, v.x(), vlo, vhi);
+        if (xb < xa) continue;
+        const double a = xa, b = xb, y = r.y, k = b - a + 1.0;
+        const double s1 = 0.5 * k * (a + b);
+        const double s2 = (b * (b + 1.0) * (2.0 * b + 1.0) - (a - 1.0) * a * (2.0 * a - 1.0)) / 6.0;
+        cn += k; csx += s1; csy += k * y; csxx += s2; csyy += k * y * y; csxy += y * s1;
+      }
+      if (cn >= cfg_.min_region_px) {
+        axes_from_moments(cn, csx, csy, csxx, csyy, csxy);
+        continue;
+      }
+    }
+  }
+  break;
   }
   // A pixel-centre extreme falls short of the boundary by a phase-dependent fraction of a pixel.
   ExtremeWindow ow[4] = {{ou0, false}, {ou1, true}, {ov0, false}, {ov1, true}};

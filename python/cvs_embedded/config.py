@@ -170,12 +170,12 @@ class VisionParams:
     max_region_fraction: float = field(default=0.85, metadata=_num(0.0, 1.0, lo_open=True))
     seed_search_radius: float = field(default=0.06, metadata=_num(0.0, 1.0))
     cut_object_max_fraction: float = field(default=0.5, metadata=_num(0.0, 1.0))
-    extent_profile_fraction: float = field(default=0.05, metadata=_num(0.0, 0.9))
+    extent_profile_fraction: float = field(default=0.12, metadata=_num(0.0, 0.9))
     laser_enabled: bool = True
-    laser_min_red: int = field(default=150, metadata=_num(0, 255))
-    laser_min_excess: int = field(default=70, metadata=_num(1, 255))
+    laser_min_red: int = field(default=180, metadata=_num(0, 255))
+    laser_min_excess: int = field(default=40, metadata=_num(1, 255))
     laser_max_pixels: int = field(default=900, metadata=_num(1, 1_000_000))
-    laser_search_fraction: float = field(default=0.6, metadata=_num(0.0, 1.0, lo_open=True))
+    laser_search_fraction: float = field(default=1.0, metadata=_num(0.0, 1.0, lo_open=True))
     subpixel_extents: bool = True
     distance_min_m: float = field(default=0.03, metadata=_num(0.0, 10.0, lo_open=True))
     distance_max_m: float = field(default=3.0, metadata=_num(0.0, 10.0, lo_open=True))

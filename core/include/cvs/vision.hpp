@@ -44,8 +44,8 @@ struct LaserSpot {
   int pixels;  ///< red pixels of the spot (excess at least laser_min_excess) near its peak
 };
 LaserSpot find_laser_spot(const ImageView& frame, const VisionConfig& cfg, float around_x, float around_y) noexcept;
-/// Radius [px] of the disc around a found spot whose edges are ignored: the spot's own outline
-/// is not object structure, and ignoring it joins the spot to the region it lies on.
+/// Radius [px] of the laser spot's own outline (its bright core and halo); just outside it the
+/// region the spot lies on begins.
 float laser_clear_radius(const LaserSpot& spot) noexcept;
 
 // ---------------------------------------------------------------------------------------------

@@ -29,15 +29,15 @@ struct VisionConfig {
   float seed_search_radius = 0.06f;
   // --- laser spot ------------------------------------------------------------------------------
   bool laser_enabled = true;
-  std::uint8_t laser_min_red = 150;    ///< R of a spot pixel at least this
-  std::uint8_t laser_min_excess = 70;  ///< R - max(G, B) of a spot pixel at least this
+  std::uint8_t laser_min_red = 180;    ///< R of a spot pixel at least this
+  std::uint8_t laser_min_excess = 40;  ///< R - max(G, B) of a spot pixel at least this
   int laser_max_pixels = 900;          ///< more candidate pixels than this means a red object, not a spot
-  float laser_search_fraction = 0.6f;  ///< search window (fraction of width and height) around the aim point
+  float laser_search_fraction = 1.0f;  ///< search window (fraction of width and height) around the aim point
   // --- geometry ------------------------------------------------------------------------------
-  bool subpixel_extents = true;
+  bool subpixel_extents = true;  ///< average the outer and inner boundary of the edge band
   /// Outer extents ignore the ends of the region's profile along each axis that hold less than
   /// this fraction of its fullest bin (thin stubs of table edges or shadows); 0 disables.
-  float extent_profile_fraction = 0.05f;  ///< average the outer and inner boundary of the edge band
+  float extent_profile_fraction = 0.12f;
   float distance_min_m = 0.03f;  ///< SRF04 range: 3 cm ...
   float distance_max_m = 3.0f;   ///< ... to 3 m
 

@@ -105,23 +105,9 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   const double t2 = static_cast<double>(static_cast<std::int64_t>(static_cast<double>(threshold) * threshold));
   cv::threshold(mag2_, edges_, t2, 1.0, cv::THRESH_BINARY);
   edges_.convertTo(edges_, CV_8U);
-  cv::Mat cleared = edges_.clone();  // edges_ stays raw for the inner extents
-  if (spot.found) {  // ignore the spot's own outline
-    const float r = laser_clear_radius(spot);
-    const int ya = std::max(0, static_cast<int>(std::floor(spot.y - r)));
-    const int yb = std::min(h - 1, static_cast<int>(std::ceil(spot.y + r)));
-    const int xa = std::max(0, static_cast<int>(std::floor(spot.x - r)));
-    const int xb = std::min(w - 1, static_cast<int>(std::ceil(spot.x + r)));
-    for (int y = ya; y <= yb; ++y)
-      for (int x = xa; x <= xb; ++x) {
-        const float dx = static_cast<float>(x) - spot.x, dy = static_cast<float>(y) - spot.y;
-        if (dx * dx + dy * dy <= r * r) cleared.at<std::uint8_t>(y, x) = 0;
-      }
-  }
-
   // closing, then the background: non-edge 4-connected components that reach the border
-  if (cfg_.close_radius_px > 0) cv::morphologyEx(cleared, closed_, cv::MORPH_CLOSE, rect_kernel(cfg_.close_radius_px));
-  else cleared.copyTo(closed_);
+  if (cfg_.close_radius_px > 0) cv::morphologyEx(edges_, closed_, cv::MORPH_CLOSE, rect_kernel(cfg_.close_radius_px));
+  else edges_.copyTo(closed_);
   cv::Mat non_edge = closed_ == 0;
   const int n_bg = cv::connectedComponentsWithStats(non_edge, labels_, stats_, centroids_, 4, CV_32S);
   std::vector<std::uint8_t> touches(static_cast<std::size_t>(n_bg), 0);  // sides: 1 top 2 bottom 4 left 8 right
@@ -136,12 +122,29 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     touches[static_cast<std::size_t>(a)] |= 4; ++contact[static_cast<std::size_t>(a)];
     touches[static_cast<std::size_t>(b)] |= 8; ++contact[static_cast<std::size_t>(b)];
   }
-  {  // an object cut by the frame border under the seed is not background
-    const int sx = static_cast<int>(std::lround(m.seed_x)), sy = static_cast<int>(std::lround(m.seed_y));
-    if (sx >= 0 && sx < w && sy >= 0 && sy < h) {
-      const int l = labels_.at<int>(sy, sx);
+  {  // an object cut by the frame border under the seed (or around the spot) is not background
+    auto label_at = [&](float fx, float fy) {
+      const int ix = static_cast<int>(std::lround(fx)), iy = static_cast<int>(std::lround(fy));
+      return (ix >= 0 && ix < w && iy >= 0 && iy < h) ? labels_.at<int>(iy, ix) : 0;
+    };
+    int l = label_at(m.seed_x, m.seed_y);
+    const float r = laser_clear_radius(spot);
+    if (spot.found && (l == 0 || stats_.at<int>(l, cv::CC_STAT_AREA) <= 3.2f * r * r)) {
+      std::vector<std::pair<int, int>> votes;
+      for (int k = 0; k < 8; ++k) {
+        const float a = 0.785398163f * static_cast<float>(k);
+        const int lk = label_at(m.seed_x + (r + 1.0f) * std::cos(a), m.seed_y + (r + 1.0f) * std::sin(a));
+        if (lk == 0 || lk == l) continue;
+        auto it = std::find_if(votes.begin(), votes.end(), [&](const std::pair<int, int>& v) { return v.first == lk; });
+        if (it == votes.end()) votes.emplace_back(lk, 1); else ++it->second;
+      }
+      int best = -1, best_votes = 2;
+      for (const auto& v : votes) if (v.second > best_votes) { best = v.first; best_votes = v.second; }
+      if (best > 0) l = best;
+    }
+    if (l > 0) {
       const unsigned sides = touches[static_cast<std::size_t>(l)];
-      const bool one_side = l > 0 && sides != 0 && (sides & (sides - 1)) == 0;
+      const bool one_side = sides != 0 && (sides & (sides - 1)) == 0;
       const int side_len = (sides & 3) ? w : h;
       if (one_side && contact[static_cast<std::size_t>(l)] <= cfg_.cut_object_max_fraction * side_len &&
           stats_.at<int>(l, cv::CC_STAT_AREA) <= cfg_.cut_object_max_fraction * static_cast<float>(w) * h)
@@ -192,12 +195,18 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
 
   // principal axes from the second moments
   const cv::Moments mo = cv::moments(target_, true);
-  const double mx = mo.m10 / mo.m00, my = mo.m01 / mo.m00;
-  const double a = mo.mu20 / mo.m00, b = mo.mu11 / mo.m00, c = mo.mu02 / mo.m00;
-  const double theta = 0.5 * std::atan2(2.0 * b, a - c);  // long-axis angle
-  double ux = std::cos(theta), uy = std::sin(theta);
-  if (ux < 0 || (ux == 0 && uy < 0)) { ux = -ux; uy = -uy; }
-  const double vx = -uy, vy = ux;
+  double mx = 0, my = 0, ux = 1, uy = 0, vx = 0, vy = 1;
+  auto set_axes = [&](double m00, double m10, double m01, double mu20, double mu11, double mu02) {
+    mx = m10 / m00;
+    my = m01 / m00;
+    const double theta = 0.5 * std::atan2(2.0 * (mu11 / m00), mu20 / m00 - mu02 / m00);  // long-axis angle
+    ux = std::cos(theta);
+    uy = std::sin(theta);
+    if (ux < 0 || (ux == 0 && uy < 0)) { ux = -ux; uy = -uy; }
+    vx = -uy;
+    vy = ux;
+  };
+  set_axes(mo.m00, mo.m10, mo.m01, mo.mu20, mo.mu11, mo.mu02);
 
   // extents: outer boundary (contour points) and inner boundary (non-edge pixels of the region)
   // extremes of projections over a point set, each corrected by 1/(k+1) px where k counts the
@@ -242,7 +251,8 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     lv = corrected(tv, -1e30, 1e30);
     return true;
   };
-  double olu, olv, ilu = 0, ilv = 0;
+  double olu = 0, olv = 0, ilu = 0, ilv = 0;
+  for (int pass = 0; pass < 2; ++pass) {
   extents(target_, olu, olv);
   if (cfg_.extent_profile_fraction > 0.0f) {
     // robust outer extents: profile bins of the region's pixels along each axis
@@ -274,6 +284,22 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     const double a = corrected(tu, ulo, uhi), b = corrected(tv, vlo, vhi);
     if (a > 0) olu = a;
     if (b > 0) olv = b;
+    if (pass == 0) {
+      // second pass: axes from the moments of the region clipped to the robust ranges
+      double n0 = 0, s10 = 0, s01 = 0, s20 = 0, s11 = 0, s02 = 0;
+      for (const cv::Point& p : pts) {
+        const double pu = (p.x - mx) * ux + (p.y - my) * uy, pv = (p.x - mx) * vx + (p.y - my) * vy;
+        if (pu < ulo || pu > uhi || pv < vlo || pv > vhi) continue;
+        n0 += 1; s10 += p.x; s01 += p.y; s20 += double(p.x) * p.x; s11 += double(p.x) * p.y; s02 += double(p.y) * p.y;
+      }
+      if (n0 >= cfg_.min_region_px) {
+        const double cx0 = s10 / n0, cy0 = s01 / n0;
+        set_axes(n0, s10, s01, s20 - n0 * cx0 * cx0, s11 - n0 * cx0 * cy0, s02 - n0 * cy0 * cy0);
+        continue;
+      }
+    }
+  }
+  break;
   }
   // inner boundary: first and last non-edge pixel of each row of the region
   cv::Mat inner = cv::Mat::zeros(target_.size(), CV_8U);
