@@ -14,5 +14,8 @@ out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
 python3 -m cvs_embedded demo --subjects 1 --quiet --out "$out"
 
+echo "-- EMG onset detection on NeuroKit2's generator (delay, misses, false triggers per minute)"
+python3 benchmarks/bench_onset.py --minutes 0.5
+
 echo "-- trigger-to-preshape latency benchmark"
 python3 benchmarks/bench_trigger.py --n 40

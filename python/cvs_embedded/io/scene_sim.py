@@ -163,6 +163,15 @@ class SceneUltrasound(DistanceSource):
         return Ping(t, echo_to_distance_m(echo), echo)
 
 
+def _lower_priority() -> None:
+    import os
+
+    try:
+        os.nice(10)
+    except OSError:  # pragma: no cover - not permitted: run at normal priority
+        pass
+
+
 def _render_sim3d(key: tuple, distance_m: float, aim_good: bool, seed: int, cam: tuple, poses: int, ss: int,
                   condition: str) -> tuple[list[np.ndarray], list[Optional[float]]]:
     """Render one trial's frames and SRF04 readings (module level: runs in a worker process)."""
@@ -221,7 +230,9 @@ class Sim3dScene:
             import multiprocessing
             from concurrent.futures import ProcessPoolExecutor
 
-            self._pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"))
+            # the renderer runs at a lower priority than the control loop it feeds
+            self._pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"),
+                                             initializer=_lower_priority)
         key = (self._key(obj), round(distance_m, 4), bool(aim_good))
         fut = self._pool.submit(_render_sim3d, key[0], distance_m, aim_good, int(self._rng.integers(1 << 30)),
                                 self._cam(), self._poses, self._ss, self.condition)
