@@ -44,6 +44,19 @@ def sections(size_tool: str, elf: Path) -> dict[str, int]:
     return sec
 
 
+def core_code_bytes(elf: Path, size_tool: str) -> int:
+    """Code and constants of the core itself in the image: the cvs:: (not cvs::fw::) and Eigen symbols."""
+    nm = size_tool.replace("size", "nm")
+    out = subprocess.run([nm, "-S", "-C", "--radix=d", str(elf)], check=True, capture_output=True, text=True).stdout
+    total = 0
+    for line in out.splitlines():
+        parts = line.split(None, 3)
+        if len(parts) == 4 and parts[2] in "TtWwRr" and ("Eigen::" in parts[3] or
+                                                          ("cvs::" in parts[3] and "cvs::fw::" not in parts[3])):
+            total += int(parts[1])
+    return total
+
+
 def fields(line: str) -> dict[str, str]:
     return dict(tok.split("=", 1) for tok in line.split() if "=" in tok)
 
@@ -111,7 +124,7 @@ def main(argv: list[str] | None = None) -> int:
         text = sum(v for k, v in sec.items() if k in (".vectors", ".text", ".ARM.exidx", ".ARM.extab",
                                                       ".preinit_array", ".init_array", ".fini_array"))
         rows.append({
-            "profile": profile, "text": text, "data": sec.get(".data", 0) + sec.get(".got", 0),
+            "profile": profile, "text": text, "core_text": core_code_bytes(elf, args.size_tool), "data": sec.get(".data", 0) + sec.get(".got", 0),
             "bss": sec.get(".bss", 0), "stack_reserved": sec.get(".stack", 0), "test_vectors": sec.get(".testvectors", 0),
             "arena": ws["arena_required"], "max_runs": ws["max_runs"], "frame_buffer": ws["frame_buffer"],
             "pipeline_objects": vision_obj, "measure_stack": stack, "working_memory": working,
@@ -132,6 +145,8 @@ def main(argv: list[str] | None = None) -> int:
               f"| {r['instructions_median'] / 1e6:.2f} M ({r['instructions_max'] / 1e6:.2f} M) "
               f"| {r['ms_at_480MHz']:.1f} ms of {FRAME_BUDGET_MS:.0f} | {r['emg_instructions_per_sample']:.0f} |")
     print()
+    print(f".text includes the test harness; the core's own code and constants (cvs::, Eigen symbols) are "
+          f"{rows[0]['core_text']} B, plus the libm/libgcc helpers they call.")
     print(".bss holds the frame buffer, the arena and the pipeline objects (EMG rings included); "
           "working memory = arena + measure() stack high-water. ms assume 1 instruction per cycle.")
     for r in rows:
