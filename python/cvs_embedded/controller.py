@@ -19,7 +19,7 @@ from __future__ import annotations
 import collections
 import time
 from dataclasses import dataclass, field
-from typing import Any, Callable, Deque, Optional
+from typing import Any, Callable, Deque, Optional, Protocol
 
 import numpy as np
 
@@ -33,7 +33,7 @@ from .io.base import DistanceSource, EmgSource, FrameSource, Ping
 __all__ = ["Controller", "EventLog", "Estimate", "TriggerLatency", "HandPort"]
 
 
-class HandPort:
+class HandPort(Protocol):
     """What the controller needs from a hand (``cvs_embedded.hand.Hand`` provides it)."""
 
     def neutral(self) -> Any: ...
@@ -73,14 +73,20 @@ class TriggerLatency:
 
 @dataclass
 class EventLog:
-    """Every event with the EMG-clock time ``t_s`` and the host time ``host_s`` (perf_counter)."""
+    """Every event with the EMG-clock time ``t_s`` and the host time ``host_s`` (perf_counter).
+
+    ``max_events`` bounds the memory of a long session: beyond it the older half is dropped (a
+    recorder or a sink keeps the full history)."""
 
     events: list[dict] = field(default_factory=list)
     sinks: list[Callable[[dict], None]] = field(default_factory=list)
+    max_events: Optional[int] = None
 
     def add(self, t_s: float, kind: str, **data: Any) -> dict:
         e = {"t_s": float(t_s), "host_s": time.perf_counter(), "kind": kind, **data}
         self.events.append(e)
+        if self.max_events is not None and len(self.events) > self.max_events:
+            del self.events[: len(self.events) // 2]
         for s in self.sinks:
             s(e)
         return e

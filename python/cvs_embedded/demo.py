@@ -25,7 +25,7 @@ from .control.emg import calibrate_channel, calibrated_params
 from .control.state import State
 from .controller import Controller, EventLog
 from .io.scene_sim import SceneCamera, SceneUltrasound, Sim3dScene, SyntheticScene, TargetObject, table2_objects
-from .io.virtual_user import SubjectProfile, VirtualEmg, simulate_calibration, virtual_subjects
+from .io.virtual_user import SubjectProfile, VirtualEmg, simulate_calibration
 
 __all__ = ["TrialResult", "run_experiment", "summarise", "format_table", "PAPER", "write_plots",
            "grasp_fits", "contact_positions"]

@@ -151,8 +151,10 @@ def run(args: argparse.Namespace) -> int:
         for src in (emg, cam_src, us_src):
             src.open()
             opened.append(src)
+        from ..controller import EventLog
+
         ctl = Controller(emg=emg, vision=vision, hand=hand, camera=cam_src, ultrasound=us_src, config=cfg,
-                         mode=args.mode, recorder=recorder)
+                         mode=args.mode, recorder=recorder, log=EventLog(max_events=100_000))
 
         def show(e):
             if e["kind"] == "transition" and (e["action"] != "NONE" or e["source"] != e["target"]):

@@ -2,5 +2,6 @@
 virtual users, and record/replay of whole sessions. See :mod:`cvs_embedded.io.base`."""
 from __future__ import annotations
 
-from .base import (DistanceSource, EmgSource, Frame, FrameSource, Ping, SourceError,  # noqa: F401
-                   echo_to_distance_m)
+from .base import DistanceSource, EmgSource, Frame, FrameSource, Ping, SourceError, echo_to_distance_m
+
+__all__ = ["DistanceSource", "EmgSource", "Frame", "FrameSource", "Ping", "SourceError", "echo_to_distance_m"]
