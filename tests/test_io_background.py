@@ -16,19 +16,21 @@ from cvs_embedded.io.camera import CvCamera  # noqa: E402
 
 
 class _Ranger(DistanceSource):
-    """A ranger whose first ping waits until released and whose 20th fails (stands in for a DAQ
-    counter pair)."""
+    """A ranger whose first ping waits until released and that fails once told to (stands in for a
+    DAQ counter pair)."""
 
     def __init__(self):
         import threading
 
         self.n = 0
         self.gate = threading.Event()
+        self.fail = threading.Event()
 
     def read(self) -> Ping:
         self.gate.wait()
+        time.sleep(0.001)
         self.n += 1
-        if self.n == 20:
+        if self.fail.is_set():
             raise OSError("counter timed out")
         return Ping(t_s=float(self.n), distance_m=0.1 * self.n)
 
@@ -64,8 +66,8 @@ def test_latest_ping_never_blocks_and_reports_errors():
         _wait(lambda: us.count >= 5)
         p = us.read()
         assert p.distance_m == pytest.approx(0.1 * p.t_s)
-        _wait(lambda: r.n >= 20)
-        time.sleep(0.01)
+        r.fail.set()
+        _wait(lambda: us._error is not None)
         with pytest.raises(SourceError, match="counter timed out"):
             us.read()
 
