@@ -83,7 +83,8 @@ def test_rolling_cycle_drives_the_hand_through_the_paper_states(hand):
     # the decision was ready at the trigger: rolling latency is host time only, no waiting for frames
     [lat] = ctl.latencies
     assert lat.mode == "rolling" and lat.decided_t_s == lat.trigger_t_s
-    assert 0.0 < lat.wire_latency_s < 0.5
+    assert lat.host_s > 0 and 0 <= lat.sample_age_s < EMG.block_samples / EMG.sample_rate_hz
+    assert lat.wire_latency_s == pytest.approx(lat.host_s + lat.sample_age_s)
     est = ctl.log.of("estimate")[0]
     assert est["n_valid"] >= 3 and est["grasp"] == "PS"
 

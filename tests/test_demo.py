@@ -40,8 +40,9 @@ def test_demo_runs_closed_loop_over_the_pty(tmp_path, capsys):
     for t in trials:
         assert t["attempts"] >= 1
         if t["estimated"] is not None:
-            assert t["latency_s"] is not None and 0 < t["latency_s"] < 0.2
-            assert 0.02 < t["detect_delay_s"] < 0.3
+            # host time: its size is the benchmark's business (bench_trigger.py), not a test's
+            assert t["latency_s"] is not None and t["latency_s"] > 0
+            assert 0.02 < t["detect_delay_s"] < 0.3   # EMG time: MAV window + debounce
         if t["accomplished"]:
             assert 3.0 < t["time_s"] < 30.0
     assert (tmp_path / "demo_rolling.png").stat().st_size > 10_000
