@@ -166,6 +166,8 @@ void bind_vision(nb::module_& m) {
       .def_rw("laser_max_pixels", &cvs::VisionConfig::laser_max_pixels)
       .def_rw("laser_search_fraction", &cvs::VisionConfig::laser_search_fraction)
       .def_rw("subpixel_extents", &cvs::VisionConfig::subpixel_extents)
+      .def_rw("round_depth_correction", &cvs::VisionConfig::round_depth_correction)
+      .def_rw("round_sag_fraction", &cvs::VisionConfig::round_sag_fraction)
       .def_rw("distance_min_m", &cvs::VisionConfig::distance_min_m)
       .def_rw("distance_max_m", &cvs::VisionConfig::distance_max_m)
       .def("is_valid", [](const cvs::VisionConfig& c) { return c.validate() == cvs::Status::Ok; });
@@ -193,7 +195,8 @@ void bind_vision(nb::module_& m) {
                    })
       .def_ro("truncated", &cvs::Measurement::truncated)
       .def_ro("distance_m", &cvs::Measurement::distance_m)
-      .def_ro("edge_threshold", &cvs::Measurement::edge_threshold);
+      .def_ro("edge_threshold", &cvs::Measurement::edge_threshold)
+      .def_ro("depth_factor", &cvs::Measurement::depth_factor);
 
   nb::class_<cvs::Decision>(m, "Decision", "Median decision over N frames (core struct).")
       .def_prop_ro("grasp", [](const cvs::Decision& d) { return static_cast<int>(d.grasp); })

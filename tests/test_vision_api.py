@@ -65,8 +65,8 @@ def test_backends_agree(frame):
     a = cvs.Vision(CAM).measure(frame, 0.3)
     b = cvs.Vision(CAM, backend="opencv").measure(frame, 0.3)
     assert a.area_px == b.area_px
-    assert a.short_px == pytest.approx(b.short_px, abs=1.0)
-    assert a.long_px == pytest.approx(b.long_px, abs=1.0)
+    assert a.short_px == pytest.approx(b.short_px, abs=1e-3)
+    assert a.long_px == pytest.approx(b.long_px, abs=1e-3)
 
 
 def test_target_mask(vision, frame):

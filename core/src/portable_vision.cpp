@@ -664,6 +664,22 @@ void PortableVision::measure_target(std::int32_t root, int w, int h, float dista
     }
     if (nu1 >= nu0) { ou0 = nu0; ou1 = nu1; }
     if (nv1 >= nv0) { ov0 = nv0; ov1 = nv1; }
+    // the inner boundary within the same ranges
+    double mu0 = 1e30, mu1 = -1e30, mv0 = 1e30, mv1 = -1e30;
+    for (std::int32_t i = 0; inner && i < n_runs_; ++i) {
+      const Run& r = runs_[i];
+      if (r.parent != root) continue;
+      int first, last;
+      if (!clear_span(edges_ + static_cast<std::size_t>(r.y) * cur_words_, r.x0, r.x1, first, last)) continue;
+      for (int x : {first, last}) {
+        double pu, pv;
+        project(x, r.y, pu, pv);
+        if (pu >= ulo && pu < uhi) { mu0 = std::min(mu0, pu); mu1 = std::max(mu1, pu); }
+        if (pv >= vlo && pv < vhi) { mv0 = std::min(mv0, pv); mv1 = std::max(mv1, pv); }
+      }
+    }
+    if (mu1 >= mu0) { iu0 = mu0; iu1 = mu1; }
+    if (mv1 >= mv0) { iv0 = mv0; iv1 = mv1; }
     if (pass == 0) {
       // Second pass: the axes again from the moments of the region clipped to the robust
       // ranges, so that a blob joined at one end (a cast shadow at the base) does not tilt them.
@@ -740,6 +756,41 @@ void PortableVision::measure_target(std::int32_t root, int w, int h, float dista
   m.angle_rad = static_cast<float>(angle);
   m.long_m = extent_to_metres(cam_, m.long_px, static_cast<float>(u.x()), static_cast<float>(u.y()), distance_m);
   m.short_m = extent_to_metres(cam_, m.short_px, static_cast<float>(v.x()), static_cast<float>(v.y()), distance_m);
+  // the outline probe of the depth model
+  OutlineProbe pr{};
+  pr.centre_x = m.centroid_x;
+  pr.half_width = 0.5f * m.short_px;
+  const float xs[3] = {pr.centre_x, pr.centre_x - 0.7f * pr.half_width, pr.centre_x + 0.7f * pr.half_width};
+  int bottom[3] = {-1, -1, -1};
+  int top_y = h, bottom_y = -1;
+  for (std::int32_t i = 0; i < n_runs_; ++i) {
+    const Run& r = runs_[i];
+    if (r.parent != root) continue;
+    top_y = std::min(top_y, static_cast<int>(r.y));
+    bottom_y = std::max(bottom_y, static_cast<int>(r.y));
+    for (int k = 0; k < 3; ++k) {
+      const int xk = static_cast<int>(std::lround(xs[k]));
+      if (r.x0 <= xk && xk <= r.x1 && r.y > bottom[k]) bottom[k] = r.y;
+    }
+  }
+  pr.top_y = top_y;
+  pr.bottom_y = bottom_y;
+  pr.bottom_centre_y = static_cast<float>(bottom[0]);
+  pr.bottom_left_y = static_cast<float>(bottom[1]);
+  pr.bottom_right_y = static_cast<float>(bottom[2]);
+  auto width_at = [&](int y) {
+    int lo = w, hi = -1;
+    for (std::int32_t i = row_start_[y]; i < row_start_[y + 1]; ++i) {
+      if (runs_[i].parent != root) continue;
+      lo = std::min(lo, static_cast<int>(runs_[i].x0));
+      hi = std::max(hi, static_cast<int>(runs_[i].x1));
+    }
+    return hi >= lo ? static_cast<float>(hi - lo + 1) : 0.0f;
+  };
+  pr.width_low = width_at(top_y + (85 * (bottom_y - top_y)) / 100);
+  pr.width_mid = width_at(top_y + (bottom_y - top_y) / 2);
+  m.depth_factor = round_object_factor(cam_, cfg_, distance_m, m.short_m, m.angle_rad, truncated, pr);
+  m.short_m *= m.depth_factor;
 }
 
 // ---- the per-frame call --------------------------------------------------------------------

@@ -14,6 +14,7 @@ Status VisionConfig::validate() const noexcept {
   if (!(max_region_fraction > 0.0f && max_region_fraction <= 1.0f)) return Status::InvalidArgument;
   if (!(cut_object_max_fraction >= 0.0f && cut_object_max_fraction <= 1.0f)) return Status::InvalidArgument;
   if (!(extent_profile_fraction >= 0.0f && extent_profile_fraction < 1.0f)) return Status::InvalidArgument;
+  if (!(round_sag_fraction >= 0.0f && round_sag_fraction <= 2.0f)) return Status::InvalidArgument;
   if (!(seed_search_radius >= 0.0f && seed_search_radius <= 1.0f)) return Status::InvalidArgument;
   if (laser_min_excess < 1 || laser_max_pixels < 1) return Status::InvalidArgument;
   if (!(laser_search_fraction > 0.0f && laser_search_fraction <= 1.0f)) return Status::InvalidArgument;
@@ -93,6 +94,28 @@ LaserSpot find_laser_spot(const ImageView& f, const VisionConfig& cfg, float aro
   spot.y = static_cast<float>(sy / sw);
   spot.pixels = n_red;
   return spot;
+}
+
+float round_object_factor(const CameraModel& cam, const VisionConfig& cfg, float distance_m, float short_m,
+                          float angle_rad, bool truncated, const OutlineProbe& p) noexcept {
+  if (!cfg.round_depth_correction || truncated || !(short_m > 0.0f) || !(distance_m > 0.0f)) return 1.0f;
+  // upright: the long axis within 30 degrees of the vertical
+  if (std::fabs(std::fabs(angle_rad) - 1.5707963f) > 0.5236f) return 1.0f;
+  if (p.bottom_centre_y < 0 || p.bottom_left_y < 0 || p.bottom_right_y < 0 || p.half_width < 4.0f) return 1.0f;
+  // straight sides: not a ball (whose width shrinks towards its bottom)
+  if (!(p.width_low >= 0.85f * p.width_mid)) return 1.0f;
+  // the base must lie clearly below the horizon of a level camera
+  const float below = p.bottom_centre_y - cam.cy;
+  if (below < 12.0f) return 1.0f;
+  // sag of the base arc at +-0.7 of the half width, against a cylinder's of radius S/2:
+  // the arc point there lies r*(1 - sqrt(1 - 0.49)) = 0.286 r behind the front point
+  const float r = 0.5f * short_m;
+  const float sag_cyl = below * (0.2859f * r) / (distance_m + 0.2859f * r);
+  const float sag = p.bottom_centre_y - 0.5f * (p.bottom_left_y + p.bottom_right_y);
+  if (sag_cyl < 1.0f || sag < cfg.round_sag_fraction * sag_cyl) return 1.0f;
+  // silhouette at D + S/2: S = s0 (D + S/2) / D  =>  S = s0 / (1 - s0 / (2 D))
+  const float q = short_m / (2.0f * distance_m);
+  return q < 0.5f ? 1.0f / (1.0f - q) : 1.0f;
 }
 
 float laser_clear_radius(const LaserSpot& spot) noexcept {

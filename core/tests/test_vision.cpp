@@ -125,9 +125,9 @@ TEST_CASE("portable and opencv backends agree (each is the other's oracle)") {
     REQUIRE(a.found == b.found);
     CHECK(a.edge_threshold == doctest::Approx(b.edge_threshold).epsilon(1e-5));
     CHECK(a.area_px == b.area_px);
-    // the robust-extent profiles are binned per run here and per pixel there: within a pixel
-    CHECK(std::fabs(a.long_px - b.long_px) < 1.0);
-    CHECK(std::fabs(a.short_px - b.short_px) < 1.0);
+    // same mask, same binning of the profiles, same corrections
+    CHECK(std::fabs(a.long_px - b.long_px) < 1e-3);
+    CHECK(std::fabs(a.short_px - b.short_px) < 1e-3);
     CHECK(a.angle_rad == doctest::Approx(b.angle_rad).epsilon(1e-4));
     REQUIRE(p.v.target_mask(ma.data(), 640, 480, 640));
     REQUIRE(cv->target_mask(mb.data(), 640, 480, 640));

@@ -177,6 +177,8 @@ class VisionParams:
     laser_max_pixels: int = field(default=900, metadata=_num(1, 1_000_000))
     laser_search_fraction: float = field(default=1.0, metadata=_num(0.0, 1.0, lo_open=True))
     subpixel_extents: bool = True
+    round_depth_correction: bool = True
+    round_sag_fraction: float = field(default=0.5, metadata=_num(0.0, 2.0))
     distance_min_m: float = field(default=0.03, metadata=_num(0.0, 10.0, lo_open=True))
     distance_max_m: float = field(default=3.0, metadata=_num(0.0, 10.0, lo_open=True))
     min_valid_frames: int = field(default=3, metadata=_num(1, 256))

@@ -83,6 +83,7 @@ class Measurement:
     distance_m: float
     reason: str | None        # why nothing was found, None when found
     edge_threshold: float
+    depth_factor: float = 1.0  # round-object correction applied to short_m (1: none)
 
     @classmethod
     def _from_core(cls, m: Any) -> "Measurement":
@@ -94,6 +95,7 @@ class Measurement:
             seed_px=(float(m.seed_x), float(m.seed_y)), seed_source=str(m.seed_source),
             truncated=bool(m.truncated), distance_m=float(m.distance_m),
             reason=None if m.found else str(m.reason), edge_threshold=float(m.edge_threshold),
+            depth_factor=float(m.depth_factor),
         )
 
     def to_dict(self) -> dict[str, Any]:
@@ -126,7 +128,8 @@ def _core_vision_config(cfg: Config) -> Any:
                  "min_region_px", "max_region_fraction", "seed_search_radius", "cut_object_max_fraction",
                  "extent_profile_fraction", "laser_enabled",
                  "laser_min_red", "laser_min_excess", "laser_max_pixels", "laser_search_fraction",
-                 "subpixel_extents", "distance_min_m", "distance_max_m"):
+                 "subpixel_extents", "round_depth_correction", "round_sag_fraction",
+                 "distance_min_m", "distance_max_m"):
         setattr(c, name, getattr(v, name))
     return c
 

@@ -39,6 +39,7 @@ struct Measurement {
   bool truncated = false;  ///< the region touches the frame border: L (and S) are lower bounds
   float distance_m = 0.0f; ///< the distance used for the metric size
   float edge_threshold = 0.0f;  ///< the colour-gradient threshold used on this frame
+  float depth_factor = 1.0f;    ///< round-object correction applied to short_m (1: none)
 };
 
 }  // namespace cvs

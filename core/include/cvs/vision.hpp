@@ -48,6 +48,28 @@ LaserSpot find_laser_spot(const ImageView& frame, const VisionConfig& cfg, float
 /// region the spot lies on begins.
 float laser_clear_radius(const LaserSpot& spot) noexcept;
 
+/// What the depth model needs of the target's outline (pixel rows and widths, -1 when absent).
+struct OutlineProbe {
+  float centre_x;         ///< middle of the region's horizontal span [px]
+  float half_width;       ///< half its horizontal span [px]
+  float bottom_centre_y;  ///< lowest region row at centre_x
+  float bottom_left_y;    ///< lowest region row at centre_x - 0.7 half_width
+  float bottom_right_y;   ///< lowest region row at centre_x + 0.7 half_width
+  float width_low;        ///< region width at 85 % of its height (from the top)
+  float width_mid;        ///< region width at 50 % of its height
+  int top_y, bottom_y;    ///< the region's first and last rows
+};
+
+/// The silhouette of a round object standing on the table (a bottle, a can, a cup) lies behind
+/// its front surface, which the ultrasound measures: a cylinder of diameter S at front distance D
+/// shows its sides at D + S/2, so the pinhole estimate comes out short by the factor D/(D + S/2)
+/// (a 10 cm cylinder at 0.30 m reads 8.6 cm). Roundness is read off the outline: a level camera
+/// above the table sees the base of a cylinder as an arc that sags towards the camera by a
+/// predictable amount, and a flat face as a straight bottom edge. Returns the factor to apply to
+/// the short axis in metres (1 when the object does not look like an upright cylinder).
+float round_object_factor(const CameraModel& cam, const VisionConfig& cfg, float distance_m, float short_m,
+                          float angle_rad, bool truncated, const OutlineProbe& p) noexcept;
+
 // ---------------------------------------------------------------------------------------------
 // Portable backend: fused row kernels over bit-packed maps and run-length regions. No OpenCV,
 // no heap: all working memory comes from one arena handed to init().

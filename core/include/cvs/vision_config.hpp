@@ -38,6 +38,11 @@ struct VisionConfig {
   /// Outer extents ignore the ends of the region's profile along each axis that hold less than
   /// this fraction of its fullest bin (thin stubs of table edges or shadows); 0 disables.
   float extent_profile_fraction = 0.12f;
+  /// Correct the short axis of objects whose outline shows an upright round body (see
+  /// round_object_factor) for the silhouette lying behind the measured front surface.
+  bool round_depth_correction = true;
+  /// Roundness: the measured sag of the base arc must reach this fraction of a cylinder's.
+  float round_sag_fraction = 0.5f;
   float distance_min_m = 0.03f;  ///< SRF04 range: 3 cm ...
   float distance_max_m = 3.0f;   ///< ... to 3 m
 

@@ -252,38 +252,70 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     return true;
   };
   double olu = 0, olv = 0, ilu = 0, ilv = 0;
+  double rulo = -1e30, ruhi = 1e30, rvlo = -1e30, rvhi = 1e30;  // robust ranges (final axes)
   for (int pass = 0; pass < 2; ++pass) {
   extents(target_, olu, olv);
   if (cfg_.extent_profile_fraction > 0.0f) {
-    // robust outer extents: profile bins of the region's pixels along each axis
+    // robust outer extents: profiles of the region's runs along each axis, binned exactly as
+    // the portable backend does (a run spreads its pixels evenly over the bins it spans)
     std::vector<cv::Point> pts;
     cv::findNonZero(target_, pts);
-    double u0 = 1e30, v0 = 1e30;
-    for (const cv::Point& p : pts) {
-      u0 = std::min(u0, (p.x - mx) * ux + (p.y - my) * uy);
-      v0 = std::min(v0, (p.x - mx) * vx + (p.y - my) * vy);
+    std::vector<cv::Vec3i> runs;  // x0, x1, y
+    for (int y = 0; y < h; ++y) {
+      const std::uint8_t* row = target_.ptr<std::uint8_t>(y);
+      for (int x = 0; x < w;) {
+        if (!row[x]) { ++x; continue; }
+        int x1 = x;
+        while (x1 + 1 < w && row[x1 + 1]) ++x1;
+        runs.emplace_back(x, x1, y);
+        x = x1 + 1;
+      }
     }
-    std::vector<float> hu(static_cast<std::size_t>(olu) + 3, 0.f), hv(static_cast<std::size_t>(olv) + 3, 0.f);
-    for (const cv::Point& p : pts) {
-      hu[std::min(hu.size() - 1, static_cast<std::size_t>((p.x - mx) * ux + (p.y - my) * uy - u0))] += 1.f;
-      hv[std::min(hv.size() - 1, static_cast<std::size_t>((p.x - mx) * vx + (p.y - my) * vy - v0))] += 1.f;
+    double u0 = 1e30, v0 = 1e30, u1 = -1e30, v1 = -1e30;
+    for (const cv::Vec3i& r : runs)
+      for (int x : {r[0], r[1]}) {
+        const double pu = (x - mx) * ux + (r[2] - my) * uy, pv = (x - mx) * vx + (r[2] - my) * vy;
+        u0 = std::min(u0, pu); u1 = std::max(u1, pu); v0 = std::min(v0, pv); v1 = std::max(v1, pv);
+      }
+    const int max_bins = static_cast<int>(std::sqrt(static_cast<double>(w) * w + static_cast<double>(h) * h)) + 8 - 2;
+    const int nbu = std::min(max_bins, static_cast<int>(u1 - u0) + 1);
+    const int nbv = std::min(max_bins, static_cast<int>(v1 - v0) + 1);
+    std::vector<float> hu(static_cast<std::size_t>(nbu) + 2, 0.f), hv(static_cast<std::size_t>(nbv) + 2, 0.f);
+    auto spread = [](std::vector<float>& d, int nb, double a, double b, float len) {
+      if (a > b) std::swap(a, b);
+      int ba = static_cast<int>(a), bb = static_cast<int>(b);
+      ba = ba < 0 ? 0 : (ba > nb ? nb : ba);
+      bb = bb < 0 ? 0 : (bb > nb ? nb : bb);
+      const float dens = len / static_cast<float>(bb - ba + 1);
+      d[static_cast<std::size_t>(ba)] += dens;
+      d[static_cast<std::size_t>(bb) + 1] -= dens;
+    };
+    for (const cv::Vec3i& r : runs) {
+      const double a0 = (r[0] - mx) * ux + (r[2] - my) * uy, b0 = (r[0] - mx) * vx + (r[2] - my) * vy;
+      const double a1 = (r[1] - mx) * ux + (r[2] - my) * uy, b1 = (r[1] - mx) * vx + (r[2] - my) * vy;
+      const float len = static_cast<float>(r[1] - r[0] + 1);
+      spread(hu, nbu, a0 - u0, a1 - u0, len);
+      spread(hv, nbv, b0 - v0, b1 - v0, len);
     }
-    auto range = [&](const std::vector<float>& hh, double base, double& lo_t, double& hi_t) {
-      const float thr = cfg_.extent_profile_fraction * *std::max_element(hh.begin(), hh.end());
-      std::size_t lo = 0, hi = hh.size() - 1;
-      while (lo < hh.size() - 1 && hh[lo] < thr) ++lo;
-      while (hi > lo && hh[hi] < thr) --hi;
-      lo_t = base + static_cast<double>(lo);
-      hi_t = base + static_cast<double>(hi) + 1.0;
+    auto range = [&](std::vector<float>& d, int nb, double base, double& lo_t, double& hi_t) {
+      float acc = 0.0f, peak = 0.0f;
+      for (int i = 0; i <= nb; ++i) { acc += d[static_cast<std::size_t>(i)]; d[static_cast<std::size_t>(i)] = acc; peak = std::max(peak, acc); }
+      const float thr = cfg_.extent_profile_fraction * peak;
+      int lo = 0, hi = nb;
+      while (lo < nb && d[static_cast<std::size_t>(lo)] < thr) ++lo;
+      while (hi > lo && d[static_cast<std::size_t>(hi)] < thr) --hi;
+      lo_t = base + lo;
+      hi_t = base + hi + 1.0;
     };
     double ulo, uhi, vlo, vhi;
-    range(hu, u0, ulo, uhi);
-    range(hv, v0, vlo, vhi);
+    range(hu, nbu, u0, ulo, uhi);
+    range(hv, nbv, v0, vlo, vhi);
     std::vector<double> tu, tv;
     boundary(target_, tu, tv);
     const double a = corrected(tu, ulo, uhi), b = corrected(tv, vlo, vhi);
     if (a > 0) olu = a;
     if (b > 0) olv = b;
+    rulo = ulo; ruhi = uhi; rvlo = vlo; rvhi = vhi;
     if (pass == 0) {
       // second pass: axes from the moments of the region clipped to the robust ranges
       double n0 = 0, s10 = 0, s01 = 0, s20 = 0, s11 = 0, s02 = 0;
@@ -318,7 +350,14 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
       x = x1 + 1;
     }
   }
-  const bool have_inner = cv::countNonZero(inner) > 0 && extents(inner, ilu, ilv);
+  bool have_inner = false;
+  if (cv::countNonZero(inner) > 0) {
+    std::vector<double> tu, tv;
+    boundary(inner, tu, tv);
+    ilu = corrected(tu, rulo, ruhi);
+    ilv = corrected(tv, rvlo, rvhi);
+    have_inner = ilu > 0 && ilv > 0;
+  }
   double long_px = olu, short_px = olv;
   if (cfg_.subpixel_extents && have_inner) {
     long_px = 0.5 * (olu + ilu);
@@ -336,6 +375,31 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   m.angle_rad = static_cast<float>(angle);
   m.long_m = extent_to_metres(cam_, m.long_px, static_cast<float>(ux), static_cast<float>(uy), distance_m);
   m.short_m = extent_to_metres(cam_, m.short_px, static_cast<float>(vx), static_cast<float>(vy), distance_m);
+  // the outline probe of the depth model, from the mask
+  OutlineProbe pr{};
+  pr.centre_x = m.centroid_x;
+  pr.half_width = 0.5f * m.short_px;
+  const float xs[3] = {pr.centre_x, pr.centre_x - 0.7f * pr.half_width, pr.centre_x + 0.7f * pr.half_width};
+  float* outs[3] = {&pr.bottom_centre_y, &pr.bottom_left_y, &pr.bottom_right_y};
+  for (int k = 0; k < 3; ++k) {
+    const int xk = static_cast<int>(std::lround(xs[k]));
+    *outs[k] = -1.0f;
+    if (xk < 0 || xk >= w) continue;
+    for (int y = h - 1; y >= 0; --y)
+      if (target_.at<std::uint8_t>(y, xk)) { *outs[k] = static_cast<float>(y); break; }
+  }
+  pr.top_y = by;
+  pr.bottom_y = by + bh - 1;
+  auto width_at = [&](int y) {
+    int lo = w, hi = -1;
+    const std::uint8_t* row = target_.ptr<std::uint8_t>(y);
+    for (int x = 0; x < w; ++x) if (row[x]) { lo = std::min(lo, x); hi = std::max(hi, x); }
+    return hi >= lo ? static_cast<float>(hi - lo + 1) : 0.0f;
+  };
+  pr.width_low = width_at(pr.top_y + (85 * (pr.bottom_y - pr.top_y)) / 100);
+  pr.width_mid = width_at(pr.top_y + (pr.bottom_y - pr.top_y) / 2);
+  m.depth_factor = round_object_factor(cam_, cfg_, distance_m, m.short_m, m.angle_rad, m.truncated, pr);
+  m.short_m *= m.depth_factor;
   have_target_ = true;
   return m;
 }
