@@ -86,12 +86,13 @@ else()
   set(_cvs_ws_tool ${CVS_FW_HOST_DIR}/cvs_fw_workspace_size)
   set(_cvs_ws_dep cvs_fw_host)
 endif()
+string(REPLACE ";" " " _cvs_profiles_text "${CVS_FW_PROFILES}")
 add_custom_command(
   OUTPUT ${CVS_FW_WORKSPACE_HEADER}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${CVS_FW_WORKSPACE_DIR}/cvs_fw
   COMMAND ${_cvs_ws_tool} ${CVS_FW_WORKSPACE_HEADER} ${CVS_FW_PROFILES}
   DEPENDS ${_cvs_ws_dep}
-  COMMENT "Sizing the static workspaces of ${CVS_FW_PROFILES}"
+  COMMENT "Sizing the static workspaces of ${_cvs_profiles_text}"
   VERBATIM)
 add_custom_target(cvs_fw_workspace_header DEPENDS ${CVS_FW_WORKSPACE_HEADER})
 
