@@ -22,6 +22,9 @@
 #if defined(__SSE2__) && !defined(CVS_NO_SIMD)
 #include <emmintrin.h>
 #define CVS_SIMD_SSE2 1
+#elif defined(__ARM_FEATURE_SIMD32) && !defined(CVS_NO_SIMD)
+#include <arm_acle.h>
+#define CVS_SIMD_ARM_DSP 1  // Armv7E-M DSP extension (Cortex-M4/M7): two 16-bit lanes per register
 #endif
 
 namespace cvs {
@@ -265,9 +268,10 @@ bool extract_and_link(const std::uint64_t* bits, int words, int w, int h, bool i
 /// the extreme by about 1/(k+1) pixel, k being the number of distinct projections within one pixel
 /// of it (one phase on an axis-aligned edge: half a pixel; many on a slanted edge: almost none).
 struct ExtremeWindow {
+  ExtremeWindow(double e, bool up) : extreme(e), upper(up) {}
   double extreme;
   bool upper;  // the max side (else the min side)
-  double vals[32];
+  double vals[32] = {};
   int n = 0;
   void offer(double t) {
     const double d = upper ? extreme - t : t - extreme;
@@ -387,27 +391,6 @@ Status PortableVision::init(const CameraModel& cam, const VisionConfig& cfg, int
 
 // ---- stages ------------------------------------------------------------------------------------
 
-float PortableVision::estimate_threshold(const ImageView& f) noexcept {
-  const float tmin = cfg_.edge_threshold_min;
-  if (cfg_.edge_noise_factor <= 0.0f) return tmin;
-  RowSource src(f, rowbuf_);
-  const int n_bytes = 3 * f.width;
-  std::uint32_t* samples = hist_;
-  int n = 0;
-  for (int y = 1; y < f.height - 1; y += kSampleRowStep) {
-    sobel_row(src.row(y - 1), src.row(y), src.row(y + 1), n_bytes, grad_);
-    for (int x = 1 + (y & 3); x < f.width - 1; x += kSampleColStep) {
-      const std::int32_t* g = grad_ + 3 * x;
-      samples[n++] = static_cast<std::uint32_t>(g[0] + g[1] + g[2]);
-    }
-  }
-  if (n == 0) return tmin;
-  std::nth_element(samples, samples + n / 2, samples + n);
-  const float median = std::sqrt(static_cast<float>(samples[n / 2]));
-  const float t = cfg_.edge_noise_factor * median;
-  return t > tmin ? t : tmin;
-}
-
 /// Squared colour gradient of pixel x with neighbours clamped to the row (frame border = replicate).
 inline std::int32_t mag2_clamped(const std::uint8_t* r0, const std::uint8_t* r1, const std::uint8_t* r2, int x,
                                  int w) {
@@ -422,6 +405,123 @@ inline std::int32_t mag2_clamped(const std::uint8_t* r0, const std::uint8_t* r1,
   return m2;
 }
 
+float PortableVision::estimate_threshold(const ImageView& f) noexcept {
+  const float tmin = cfg_.edge_threshold_min;
+  if (cfg_.edge_noise_factor <= 0.0f) return tmin;
+  RowSource src(f, rowbuf_);
+  const int n_bytes = 3 * f.width;
+  std::uint32_t* samples = hist_;
+  int n = 0;
+  (void)n_bytes;
+  for (int y = 1; y < f.height - 1; y += kSampleRowStep) {
+    const std::uint8_t* r0 = src.row(y - 1);
+    const std::uint8_t* r1 = src.row(y);
+    const std::uint8_t* r2 = src.row(y + 1);
+    // only the sampled pixels (interior: the clamped form equals the plain one there)
+    for (int x = 1 + (y & 3); x < f.width - 1; x += kSampleColStep)
+      samples[n++] = static_cast<std::uint32_t>(mag2_clamped(r0, r1, r2, x, f.width));
+  }
+  if (n == 0) return tmin;
+  std::nth_element(samples, samples + n / 2, samples + n);
+  const float median = std::sqrt(static_cast<float>(samples[n / 2]));
+  const float t = cfg_.edge_noise_factor * median;
+  return t > tmin ? t : tmin;
+}
+
+/// Edge bits of pixels 1 .. w-2 of one row, fused: the separable form of the 3x3 colour Sobel
+/// (V = r0 + 2 r1 + r2 per byte, gx = V(x+1) - V(x-1); D = r2 - r0, gy = D(x-1) + 2 D(x) + D(x+1))
+/// over a sliding window of three pixels, the squared magnitude compared with t2 in registers.
+/// The same integers as sobel_row_scalar, without the row of gradients: the kernel for targets
+/// without SSE2 (the Cortex-M7 build spends most of a frame here).
+#if defined(CVS_SIMD_ARM_DSP)
+inline std::uint32_t load_u32(const std::uint8_t* p) {
+  std::uint32_t v;
+  std::memcpy(&v, p, sizeof v);  // an unaligned LDR on the M7
+  return v;
+}
+
+/// edge_row_fused on the DSP extension: channels B and R of a pixel share a register (UXTB16
+/// picks bytes 0 and 2 of a word), G stays scalar; V, D, gx, gy in 16-bit lanes (|.| <= 1020)
+/// and SMLAD for the squares. The same integers as the scalar kernel.
+inline void edge_row_dsp(const std::uint8_t* __restrict r0, const std::uint8_t* __restrict r1,
+                         const std::uint8_t* __restrict r2, int w, std::int32_t t2, std::uint64_t* __restrict out,
+                         int words) {
+  auto vd = [&](int j, std::uint32_t& v02, std::uint32_t& d02, int& v1, int& d1) {
+    const std::uint32_t a = __uxtb16(load_u32(r0 + j)), b = __uxtb16(load_u32(r1 + j)),
+                        c = __uxtb16(load_u32(r2 + j));
+    v02 = __uadd16(__uadd16(a, c), __uadd16(b, b));
+    d02 = static_cast<std::uint32_t>(__ssub16(static_cast<std::int32_t>(c), static_cast<std::int32_t>(a)));
+    v1 = r0[j + 1] + 2 * r1[j + 1] + r2[j + 1];
+    d1 = r2[j + 1] - r0[j + 1];
+  };
+  std::uint32_t va, da, vb, db;
+  int va1, da1, vb1, db1;
+  vd(0, va, da, va1, da1);
+  vd(3, vb, db, vb1, db1);
+  const int x_last = w - 3;  // word loads of pixel x + 1 stay inside the row up to here
+  std::uint32_t half[2] = {0, 0};
+  for (int wi = 0; wi < words; ++wi) {
+    for (int hh = 0; hh < 2; ++hh) {
+      const int x0 = 64 * wi + 32 * hh;
+      const int xa = x0 < 1 ? 1 : x0;
+      const int xb = x0 + 32 < x_last + 1 ? x0 + 32 : x_last + 1;
+      std::uint32_t bits = 0;
+      for (int x = xa; x < xb; ++x) {
+        std::uint32_t vc, dc;
+        int vc1, dc1;
+        vd(3 * (x + 1), vc, dc, vc1, dc1);
+        const std::int32_t gx = __ssub16(static_cast<std::int32_t>(vc), static_cast<std::int32_t>(va));
+        const std::int32_t gy = __sadd16(__sadd16(static_cast<std::int32_t>(da), static_cast<std::int32_t>(dc)),
+                                         __sadd16(static_cast<std::int32_t>(db), static_cast<std::int32_t>(db)));
+        const int gx1 = vc1 - va1, gy1 = da1 + 2 * db1 + dc1;
+        const std::int32_t m2 = __smlad(gx, gx, __smlad(gy, gy, gx1 * gx1 + gy1 * gy1));
+        bits |= static_cast<std::uint32_t>(m2 > t2) << (x - x0);
+        va = vb; vb = vc; da = db; db = dc; va1 = vb1; vb1 = vc1; da1 = db1; db1 = dc1;
+      }
+      half[hh] = bits;
+    }
+    out[wi] = static_cast<std::uint64_t>(half[0]) | (static_cast<std::uint64_t>(half[1]) << 32);
+  }
+  // pixel w - 2 (its right neighbour is the last pixel of the row): the plain form
+  const int x = w - 2;
+  if (x >= 1 && x > x_last)
+    out[x >> 6] |= static_cast<std::uint64_t>(mag2_clamped(r0, r1, r2, x, w) > t2) << (x & 63);
+}
+#endif
+
+inline void edge_row_fused(const std::uint8_t* __restrict r0, const std::uint8_t* __restrict r1,
+                           const std::uint8_t* __restrict r2, int w, std::int32_t t2, std::uint64_t* __restrict out,
+                           int words) {
+  int va0 = r0[0] + 2 * r1[0] + r2[0], va1 = r0[1] + 2 * r1[1] + r2[1], va2 = r0[2] + 2 * r1[2] + r2[2];
+  int da0 = r2[0] - r0[0], da1 = r2[1] - r0[1], da2 = r2[2] - r0[2];
+  int vb0 = r0[3] + 2 * r1[3] + r2[3], vb1 = r0[4] + 2 * r1[4] + r2[4], vb2 = r0[5] + 2 * r1[5] + r2[5];
+  int db0 = r2[3] - r0[3], db1 = r2[4] - r0[4], db2 = r2[5] - r0[5];
+  // bits gathered 32 at a time in a 32-bit register (no 64-bit shifts on a 32-bit core)
+  std::uint32_t half[2] = {0, 0};
+  for (int wi = 0; wi < words; ++wi) {
+    for (int hh = 0; hh < 2; ++hh) {
+      const int x0 = 64 * wi + 32 * hh;
+      const int xa = x0 < 1 ? 1 : x0;
+      const int xb = x0 + 32 < w - 1 ? x0 + 32 : w - 1;
+      std::uint32_t bits = 0;
+      for (int x = xa; x < xb; ++x) {
+        const int j = 3 * (x + 1);
+        const int vc0 = r0[j] + 2 * r1[j] + r2[j], vc1 = r0[j + 1] + 2 * r1[j + 1] + r2[j + 1],
+                  vc2 = r0[j + 2] + 2 * r1[j + 2] + r2[j + 2];
+        const int dc0 = r2[j] - r0[j], dc1 = r2[j + 1] - r0[j + 1], dc2 = r2[j + 2] - r0[j + 2];
+        const int gx0 = vc0 - va0, gx1 = vc1 - va1, gx2 = vc2 - va2;
+        const int gy0 = da0 + 2 * db0 + dc0, gy1 = da1 + 2 * db1 + dc1, gy2 = da2 + 2 * db2 + dc2;
+        const std::int32_t m2 = gx0 * gx0 + gy0 * gy0 + gx1 * gx1 + gy1 * gy1 + gx2 * gx2 + gy2 * gy2;
+        bits |= static_cast<std::uint32_t>(m2 > t2) << (x - x0);
+        va0 = vb0; va1 = vb1; va2 = vb2; vb0 = vc0; vb1 = vc1; vb2 = vc2;
+        da0 = db0; da1 = db1; da2 = db2; db0 = dc0; db1 = dc1; db2 = dc2;
+      }
+      half[hh] = bits;
+    }
+    out[wi] = static_cast<std::uint64_t>(half[0]) | (static_cast<std::uint64_t>(half[1]) << 32);
+  }
+}
+
 void PortableVision::edge_map(const ImageView& f, float threshold) noexcept {
   // Edges everywhere, the frame border included (replicated neighbours), so that an object cut
   // by the border stays separated from the background along the border rows too.
@@ -434,8 +534,9 @@ void PortableVision::edge_map(const ImageView& f, float threshold) noexcept {
     const std::uint8_t* r0 = src.row(y > 0 ? y - 1 : 0);
     const std::uint8_t* r1 = src.row(y);
     const std::uint8_t* r2 = src.row(y < h - 1 ? y + 1 : h - 1);
-    sobel_row(r0, r1, r2, n_bytes, grad_);
     std::uint64_t* out = edges_ + static_cast<std::size_t>(y) * words;
+#if defined(CVS_SIMD_SSE2)
+    sobel_row(r0, r1, r2, n_bytes, grad_);
     const std::int32_t* g = grad_;
     for (int x0 = 0; x0 < w; x0 += 64) {
       const int xa = x0 == 0 ? 1 : x0;
@@ -447,6 +548,13 @@ void PortableVision::edge_map(const ImageView& f, float threshold) noexcept {
       }
       out[x0 >> 6] = word;
     }
+#elif defined(CVS_SIMD_ARM_DSP)
+    (void)n_bytes;
+    edge_row_dsp(r0, r1, r2, w, t2, out, words);
+#else
+    (void)n_bytes;
+    edge_row_fused(r0, r1, r2, w, t2, out, words);
+#endif
     out[0] |= static_cast<std::uint64_t>(mag2_clamped(r0, r1, r2, 0, w) > t2);
     out[(w - 1) >> 6] |= static_cast<std::uint64_t>(mag2_clamped(r0, r1, r2, w - 1, w) > t2) << ((w - 1) & 63);
   }
@@ -687,10 +795,11 @@ void PortableVision::measure_target(std::int32_t root, int w, int h, float dista
       for (std::int32_t i = 0; i < n_runs_; ++i) {
         const Run& r = runs_[i];
         if (r.parent != root) continue;
-        // projections are linear in x along the run: clip [x0, x1] to both slabs
+        // projections are linear in x along the run: clip [x0, x1] to both slabs by division,
+        // then settle the ends with the exact per-pixel test (the OpenCV backend's)
         double xa = r.x0, xb = r.x1;
         auto clip = [&](double px0, double dpdx, double lo, double hi) {
-          if (std::fabs(dpdx) < 1e-12) { if (px0 < lo || px0 >= hi) xb = xa - 1; return; }
+          if (std::fabs(dpdx) < 1e-12) { if (px0 < lo || px0 > hi) xb = xa - 1; return; }
           double t0 = (lo - px0) / dpdx, t1 = (hi - px0) / dpdx;
           if (t0 > t1) std::swap(t0, t1);
           xa = std::max(xa, r.x0 + std::ceil(t0));
@@ -700,7 +809,20 @@ void PortableVision::measure_target(std::int32_t root, int w, int h, float dista
         project(r.x0, r.y, pu0, pv0);
         clip(pu0, u.x(), ulo, uhi);
         clip(pv0, v.x(), vlo, vhi);
-        if (xb < xa) continue;
+        auto in_slab = [&](int x) {
+          double pu, pv;
+          project(x, r.y, pu, pv);
+          return pu >= ulo && pu <= uhi && pv >= vlo && pv <= vhi;
+        };
+        // the division is exact to ~1e-12: start one pixel early, settle on the predicate
+        const int x0 = r.x0, x1 = r.x1;
+        int ia = std::max(x0, static_cast<int>(std::min(xa, static_cast<double>(x1))) - 1);
+        while (ia <= x1 && !in_slab(ia)) ++ia;
+        if (ia > x1) continue;
+        int ib = std::min(x1, static_cast<int>(std::max(xb, static_cast<double>(ia))) + 1);
+        while (ib > ia && !in_slab(ib)) --ib;
+        xa = ia;
+        xb = ib;
         const double a = xa, b = xb, y = r.y, k = b - a + 1.0;
         const double s1 = 0.5 * k * (a + b);
         const double s2 = (b * (b + 1.0) * (2.0 * b + 1.0) - (a - 1.0) * a * (2.0 * a - 1.0)) / 6.0;
@@ -715,8 +837,10 @@ void PortableVision::measure_target(std::int32_t root, int w, int h, float dista
   break;
   }
   // A pixel-centre extreme falls short of the boundary by a phase-dependent fraction of a pixel.
-  ExtremeWindow ow[4] = {{ou0, false}, {ou1, true}, {ov0, false}, {ov1, true}};
-  ExtremeWindow iw[4] = {{iu0, false}, {iu1, true}, {iv0, false}, {iv1, true}};
+  ExtremeWindow ow[4] = {ExtremeWindow(ou0, false), ExtremeWindow(ou1, true), ExtremeWindow(ov0, false),
+                         ExtremeWindow(ov1, true)};
+  ExtremeWindow iw[4] = {ExtremeWindow(iu0, false), ExtremeWindow(iu1, true), ExtremeWindow(iv0, false),
+                         ExtremeWindow(iv1, true)};
   for (std::int32_t i = 0; i < n_runs_; ++i) {
     const Run& r = runs_[i];
     if (r.parent != root) continue;
@@ -742,6 +866,13 @@ void PortableVision::measure_target(std::int32_t root, int w, int h, float dista
     // The edge band straddles the true boundary symmetrically: its middle is the boundary.
     long_px = 0.5 * (long_px + span(iw[0], iw[1]));
     short_px = 0.5 * (short_px + span(iw[2], iw[3]));
+  }
+  if (short_px > long_px) {  // nearly round and measured the other way: S <= L by definition
+    std::swap(short_px, long_px);
+    const Eigen::Vector2d t = u;
+    u = v;
+    v = -t;
+    if (u.x() < 0 || (u.x() == 0 && u.y() < 0)) { u = -u; v = -v; }
   }
   m.found = true;
   m.reason = Reason::None;
@@ -795,6 +926,16 @@ void PortableVision::measure_target(std::int32_t root, int w, int h, float dista
 
 // ---- the per-frame call --------------------------------------------------------------------
 
+// Stage marks for profiling on a target without a profiler: a firmware that defines
+// cvs_stage_mark(k) learns when stage k ends (the embedded self-test counts instructions between
+// marks); without a definition the weak reference is null and costs one compare per stage.
+extern "C" void cvs_stage_mark(int stage) __attribute__((weak));
+namespace {
+inline void stage_mark(int k) noexcept {
+  if (cvs_stage_mark) cvs_stage_mark(k);
+}
+}  // namespace
+
 Measurement PortableVision::measure(const ImageView& f, float distance_m, const AimPoint* aim) noexcept {
   Measurement m;
   m.distance_m = distance_m;
@@ -814,21 +955,31 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
   // seed: the laser spot near the aim point (or the image centre)
   const float ax = aim ? aim->x : 0.5f * static_cast<float>(f.width - 1);
   const float ay = aim ? aim->y : 0.5f * static_cast<float>(f.height - 1);
+  stage_mark(0);
   const LaserSpot spot = find_laser_spot(f, cfg_, ax, ay);
+  stage_mark(1);
   if (spot.found) { m.seed_x = spot.x; m.seed_y = spot.y; m.seed_source = SeedSource::Laser; }
   else { m.seed_x = ax; m.seed_y = ay; m.seed_source = aim ? SeedSource::Aim : SeedSource::Centre; }
 
   const float threshold = estimate_threshold(f);
+  stage_mark(2);
   m.edge_threshold = threshold;
   edge_map(f, threshold);
-  if (!label_background(f.width, f.height, spot, m.seed_x, m.seed_y) || !label_foreground(f.width, f.height)) {
+  stage_mark(3);
+  const bool background_ok = label_background(f.width, f.height, spot, m.seed_x, m.seed_y);
+  stage_mark(4);
+  const bool foreground_ok = background_ok && label_foreground(f.width, f.height);
+  stage_mark(5);
+  if (!background_ok || !foreground_ok) {
     m.reason = Reason::TooComplex;
     n_runs_ = 0;
     return m;
   }
   const std::int32_t root = pick_target(f.width, f.height, m.seed_x, m.seed_y);
   if (root < 0) { m.reason = Reason::NoRegion; return m; }
+  stage_mark(6);
   measure_target(root, f.width, f.height, distance_m, m);
+  stage_mark(7);
   if (m.found) target_root_ = root;
   return m;
 }

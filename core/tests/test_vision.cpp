@@ -62,6 +62,8 @@ TEST_CASE("sizes of known rectangles and ellipses in pixels and metres") {
     CHECK(m.long_px == doctest::Approx(c.l).epsilon(0.02));
     CHECK(m.short_px == doctest::Approx(c.s).epsilon(0.04));
     CHECK(m.long_m == doctest::Approx(c.l * 0.4 / 554.3).epsilon(0.02));
+    CHECK(m.short_px <= m.long_px);
+    CHECK(m.short_m <= m.long_m * 1.2f);  // the round-object depth factor may lift S a little
     if (!c.ell || c.l != c.s) {
       const double da = std::remainder(m.angle_rad - c.a, M_PI);
       CHECK(std::fabs(da) < 0.03);

@@ -363,6 +363,12 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     long_px = 0.5 * (olu + ilu);
     short_px = 0.5 * (olv + ilv);
   }
+  if (short_px > long_px) {  // nearly round and measured the other way: S <= L by definition
+    std::swap(short_px, long_px);
+    const double tx = ux, ty = uy;
+    ux = vx; uy = vy; vx = -tx; vy = -ty;
+    if (ux < 0 || (ux == 0 && uy < 0)) { ux = -ux; uy = -uy; vx = -vx; vy = -vy; }
+  }
   m.found = true;
   m.reason = Reason::None;
   m.centroid_x = static_cast<float>(mx);
