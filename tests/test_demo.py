@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 import json
-import tomllib
+import sys
 
 import pytest
 
@@ -78,6 +78,7 @@ def test_summary_and_table():
 
 
 def test_calibrate_cli_writes_a_loadable_config_and_keeps_other_sections(tmp_path, capsys):
+    tomllib = pytest.importorskip("tomllib" if sys.version_info >= (3, 11) else "tomli")
     out = tmp_path / "s05.toml"
     out.write_text('[control]\nmode = "paper"\n')
     assert main(["calibrate", "--simulate", "S05", "--out", str(out)]) == 0

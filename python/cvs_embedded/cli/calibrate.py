@@ -29,6 +29,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     src.add_argument("--daq", metavar="DEV", help="NI DAQ device (e.g. Dev1)")
     src.add_argument("--simulate", metavar="SUBJECT", help="a virtual subject, e.g. S03 (of the demo's 13)")
     p.add_argument("--emg-channels", default="ai0,ai1", help="flexor,extensor analogue inputs (default ai0,ai1)")
+    p.add_argument("--terminal", default="DIFF", choices=("DIFF", "RSE", "NRSE", "PSEUDO_DIFF", "DEFAULT"),
+                   help="analogue input terminal configuration (default DIFF)")
     p.add_argument("--out", required=True, help="TOML file to write (updated if it exists)")
     p.add_argument("--rest-s", type=float, default=5.0, help="rest recording length (default 5 s)")
     p.add_argument("--mvc-s", type=float, default=3.0, help="contraction recording length (default 3 s)")
@@ -85,7 +87,7 @@ def _record_daq(args, fs: float) -> dict:
 
     chans = _pair(args.emg_channels, "--emg-channels")
     out = {}
-    with NidaqEmg(args.daq, chans, sample_rate_hz=fs) as emg:
+    with NidaqEmg(args.daq, chans, sample_rate_hz=fs, terminal=args.terminal) as emg:
         def grab(seconds: float):
             import numpy as np
 
@@ -111,7 +113,10 @@ def _record_daq(args, fs: float) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
-    import tomllib
+    if sys.version_info >= (3, 11):
+        import tomllib
+    else:  # pragma: no cover
+        import tomli as tomllib
 
     from ..config import ConfigError, load_config
     from ..control.emg import calibrate_channel

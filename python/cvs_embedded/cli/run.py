@@ -23,6 +23,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--fps", type=float, help="camera frame rate to request")
     p.add_argument("--daq", metavar="DEV", help="NI DAQ device name, e.g. Dev1")
     p.add_argument("--emg-channels", default="ai0,ai1", help="flexor,extensor analogue inputs (default ai0,ai1)")
+    p.add_argument("--terminal", default="DIFF", choices=("DIFF", "RSE", "NRSE", "PSEUDO_DIFF", "DEFAULT"),
+                   help="analogue input terminal configuration (default DIFF)")
     p.add_argument("--ultrasound", default="ctr0,ctr1", help="trigger,echo counters of the SRF04 (default ctr0,ctr1)")
     p.add_argument("--hand", help="hand port: /dev/ttyUSB0, a pty, socket://host:port; 'none' logs commands only")
     p.add_argument("--replay", metavar="DIR", help="replay a recorded session instead of live devices")
@@ -125,7 +127,8 @@ def run(args: argparse.Namespace) -> int:
         from ..io.camera import CvCamera
         from ..io.daq import NidaqEmg, NidaqUltrasound
 
-        emg = NidaqEmg(args.daq, _pair(args.emg_channels, "--emg-channels"), sample_rate_hz=cfg.emg.sample_rate_hz)
+        emg = NidaqEmg(args.daq, _pair(args.emg_channels, "--emg-channels"), sample_rate_hz=cfg.emg.sample_rate_hz,
+                       terminal=args.terminal)
         trig, echo = _pair(args.ultrasound, "--ultrasound")
         us_src = LatestPing(NidaqUltrasound(args.daq, trig, echo, min_period_s=cfg.control.ultrasound_period_s))
         cam = CvCamera(args.camera, width=args.width, height=args.height, fps=args.fps)
