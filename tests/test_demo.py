@@ -96,7 +96,9 @@ def test_run_check_reports_each_device(tmp_path, capsys):
     rc = main(["run", "--check", "--daq", "Dev1", "--camera", str(tmp_path / "none.avi"), "--hand", "/dev/nonexistent"])
     out = capsys.readouterr().out
     assert rc == 1
-    assert "EMG Dev1/ai0,ai1" in out and "FAIL" in out and "driver not found" in out
+    assert "EMG Dev1/ai0,ai1" in out and "FAIL" in out
+    # with nidaqmx installed (the test extra) NI's driver is what is missing here; without it, the package
+    assert "driver not found" in out or "needs the nidaqmx package" in out
     assert "video file not found" in out and "cannot open hand port" in out
     assert main(["run"]) == 2
     assert "--camera, --daq and --hand" in capsys.readouterr().err
