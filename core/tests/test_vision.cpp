@@ -22,6 +22,10 @@ void* __wrap_realloc(void* p, std::size_t n) { ++g_allocs; return __real_realloc
 }
 void* operator new(std::size_t n) { ++g_allocs; if (void* p = std::malloc(n)) return p; throw std::bad_alloc(); }
 void* operator new[](std::size_t n) { ++g_allocs; if (void* p = std::malloc(n)) return p; throw std::bad_alloc(); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept { ++g_allocs; return std::malloc(n); }
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { ++g_allocs; return std::malloc(n); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
