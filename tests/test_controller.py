@@ -2,6 +2,8 @@
 and the hand driver talking to the firmware simulator as its own process over a pty."""
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 
@@ -19,7 +21,9 @@ from cvs_embedded.io.virtual_user import SubjectProfile, VirtualEmg  # noqa: E40
 try:
     find_simulator()
 except FileNotFoundError:  # pragma: no cover
-    pytest.skip("cvs-firmware-sim not built", allow_module_level=True)
+    if os.environ.get("CI"):  # CI builds the simulator: its absence is a failure, not a skip
+        raise
+    pytest.skip("cvs-firmware-sim not built (pip install . builds it)", allow_module_level=True)
 
 CAM = cvs.Camera().scaled(320, 240)
 PROFILE = SubjectProfile(flexor_gain_v=0.8, extensor_gain_v=0.8, noise_v=0.005, crosstalk=0.05, fatigue_per_s=0.0)

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import os
 import sys
 
 import pytest
@@ -21,6 +22,8 @@ def _have_sim() -> bool:
         find_simulator()
         return True
     except FileNotFoundError:  # pragma: no cover
+        if os.environ.get("CI"):  # CI builds the simulator: its absence is a failure, not a skip
+            raise
         return False
 
 

@@ -582,7 +582,7 @@ bool PortableVision::label_background(int w, int h, const LaserSpot& spot, float
     return i < 0 ? -1 : runs_[i].parent;
   };
   seed_root = root_at(sx, sy);
-  const float r = laser_clear_radius(spot);
+  const float r = laser_spot_radius(spot);
   if (spot.found && (seed_root < 0 || runs_[seed_root].area <= 3.2f * r * r)) {
     std::int32_t votes_root[8];
     int votes[8] = {};

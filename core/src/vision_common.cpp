@@ -118,7 +118,7 @@ float round_object_factor(const CameraModel& cam, const VisionConfig& cfg, float
   return q < 0.5f ? 1.0f / (1.0f - q) : 1.0f;
 }
 
-float laser_clear_radius(const LaserSpot& spot) noexcept {
+float laser_spot_radius(const LaserSpot& spot) noexcept {
   if (!spot.found) return 0.0f;
   // The spot's outline (the steep flank of its bright core and halo) reaches about twice the
   // radius of its red pixels.

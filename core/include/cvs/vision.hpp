@@ -46,7 +46,7 @@ struct LaserSpot {
 LaserSpot find_laser_spot(const ImageView& frame, const VisionConfig& cfg, float around_x, float around_y) noexcept;
 /// Radius [px] of the laser spot's own outline (its bright core and halo); just outside it the
 /// region the spot lies on begins.
-float laser_clear_radius(const LaserSpot& spot) noexcept;
+float laser_spot_radius(const LaserSpot& spot) noexcept;
 
 /// What the depth model needs of the target's outline (pixel rows and widths, -1 when absent).
 struct OutlineProbe {

@@ -128,7 +128,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
       return (ix >= 0 && ix < w && iy >= 0 && iy < h) ? labels_.at<int>(iy, ix) : 0;
     };
     int l = label_at(m.seed_x, m.seed_y);
-    const float r = laser_clear_radius(spot);
+    const float r = laser_spot_radius(spot);
     if (spot.found && (l == 0 || stats_.at<int>(l, cv::CC_STAT_AREA) <= 3.2f * r * r)) {
       std::vector<std::pair<int, int>> votes;
       for (int k = 0; k < 8; ++k) {
