@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "bind.hpp"
+#include "cvs/distance.hpp"
 #include "cvs/median.hpp"
 #include "cvs/rules.hpp"
 #include "cvs/vision.hpp"
@@ -41,7 +42,7 @@ class Engine {
  public:
   Engine(const cvs::CameraModel& cam, const cvs::VisionConfig& cfg, const std::string& backend, int max_width,
          int max_height, int max_runs)
-      : cam_(cam) {
+      : cam_(cam), cfg_(cfg) {
     if (cfg.validate() != cvs::Status::Ok) throw std::invalid_argument("invalid vision configuration");
     if (backend == "portable") {
       if (max_runs <= 0) max_runs = cvs::PortableVision::default_max_runs(max_width, max_height);
@@ -101,8 +102,17 @@ class Engine {
       const cvs::AimPoint* ap = nullptr;
       if (aim) { a = {aim->first, aim->second}; ap = &a; }
       cvs::MedianFilter<kMaxFrames> median;
+      // a frame whose reading is not the target's (an echo from behind it) is measured at the
+      // distance the other frames agree on
+      cvs::DistanceConsensus dc;
+      if (cfg_.distance_consensus)
+        dc = cvs::distance_consensus(distances.data(), static_cast<int>(distances.size()), cfg_.distance_min_m,
+                                     cfg_.distance_max_m);
       for (std::size_t i = 0; i < views.size(); ++i) {
-        ms[i] = engine_->measure(views[i], distances[i], ap);
+        const float di = distances[i];
+        const bool in_range = di >= cfg_.distance_min_m && di <= cfg_.distance_max_m;
+        const float d_use = (dc.ok && in_range && !cvs::agrees_with(dc, di)) ? dc.distance_m : di;
+        ms[i] = engine_->measure(views[i], d_use, ap);
         median.offer(ms[i]);
       }
       d = median.decide(rules, min_valid);
@@ -131,6 +141,7 @@ class Engine {
                                   std::to_string(max_h_));
   }
   cvs::CameraModel cam_;
+  cvs::VisionConfig cfg_;
   std::vector<std::uint8_t> arena_;
   std::unique_ptr<cvs::VisionEngine> engine_;
   std::size_t workspace_bytes_ = 0;
@@ -160,6 +171,12 @@ void bind_vision(nb::module_& m) {
       .def_rw("seed_search_radius", &cvs::VisionConfig::seed_search_radius)
       .def_rw("cut_object_max_fraction", &cvs::VisionConfig::cut_object_max_fraction)
       .def_rw("extent_profile_fraction", &cvs::VisionConfig::extent_profile_fraction)
+      .def_rw("shadow_rejection", &cvs::VisionConfig::shadow_rejection)
+      .def_rw("face_refinement", &cvs::VisionConfig::face_refinement)
+      .def_rw("distance_consensus", &cvs::VisionConfig::distance_consensus)
+      .def_rw("shadow_min_ratio", &cvs::VisionConfig::shadow_min_ratio)
+      .def_rw("shadow_max_ratio", &cvs::VisionConfig::shadow_max_ratio)
+      .def_rw("shadow_chroma_tolerance", &cvs::VisionConfig::shadow_chroma_tolerance)
       .def_rw("laser_enabled", &cvs::VisionConfig::laser_enabled)
       .def_rw("laser_min_red", &cvs::VisionConfig::laser_min_red)
       .def_rw("laser_min_excess", &cvs::VisionConfig::laser_min_excess)

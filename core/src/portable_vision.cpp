@@ -18,6 +18,7 @@
 #include <cstring>
 
 #include "cvs/vision.hpp"
+#include "axes_refine.hpp"
 
 #if defined(__SSE2__) && !defined(CVS_NO_SIMD)
 #include <emmintrin.h>
@@ -346,7 +347,9 @@ std::size_t PortableVision::required_bytes(int w, int h, int max_runs) noexcept 
          align_up(static_cast<std::size_t>(h + 1) * sizeof(std::int32_t)) +
          align_up(3u * 3u * static_cast<std::size_t>(w)) +
          align_up(3u * static_cast<std::size_t>(w) * sizeof(std::int32_t)) +
-         align_up(samples * sizeof(std::uint32_t)) + align_up(2u * profile_bins(w, h) * sizeof(float)) + 64;
+         align_up(samples * sizeof(std::uint32_t)) + align_up(2u * profile_bins(w, h) * sizeof(float)) +
+         align_up(static_cast<std::size_t>(kMaxRegionStats) * sizeof(RegionStats)) +
+         2 * align_up(static_cast<std::size_t>(h) * sizeof(std::int16_t)) + 64;
 }
 
 Status PortableVision::init(const CameraModel& cam, const VisionConfig& cfg, int max_width, int max_height,
@@ -383,6 +386,12 @@ Status PortableVision::init(const CameraModel& cam, const VisionConfig& cfg, int
                    sizeof(std::uint32_t));
   prof_ = reinterpret_cast<float*>(base);
   prof_bins_ = profile_bins(max_width, max_height);
+  base += align_up(2u * static_cast<std::size_t>(prof_bins_) * sizeof(float));
+  stats_ = reinterpret_cast<RegionStats*>(base);
+  base += align_up(static_cast<std::size_t>(kMaxRegionStats) * sizeof(RegionStats));
+  face_x0_ = reinterpret_cast<std::int16_t*>(base);
+  base += align_up(static_cast<std::size_t>(max_height) * sizeof(std::int16_t));
+  face_x1_ = reinterpret_cast<std::int16_t*>(base);
   n_runs_ = 0;
   target_root_ = -1;
   ready_ = true;
@@ -560,7 +569,8 @@ void PortableVision::edge_map(const ImageView& f, float threshold) noexcept {
   }
 }
 
-bool PortableVision::label_background(int w, int h, const LaserSpot& spot, float sx, float sy) noexcept {
+bool PortableVision::label_background(const ImageView& f, const LaserSpot& spot, float sx, float sy) noexcept {
+  const int w = f.width, h = f.height;
   // closing of the edge map into work_a_
   const std::size_t n = static_cast<std::size_t>(cur_words_) * h;
   std::memcpy(work_a_, edges_, n * sizeof(std::uint64_t));
@@ -609,6 +619,18 @@ bool PortableVision::label_background(int w, int h, const LaserSpot& spot, float
         root.area <= cfg_.cut_object_max_fraction * static_cast<float>(w) * h)
       keep = seed_root;
   }
+  if (cfg_.shadow_rejection && seed_root >= 0) reject_shadows(f, seed_root, keep);
+  // the face under the seed, row by row (not when it is an object cut by the border)
+  have_face_ = seed_root >= 0 && runs_[seed_root].sides == 0;
+  if (have_face_) {
+    for (int y = 0; y < h; ++y) { face_x0_[y] = 32767; face_x1_[y] = -1; }
+    for (std::int32_t i = 0; i < n_runs_; ++i) {
+      const Run& r = runs_[i];
+      if (r.parent != seed_root) continue;
+      face_x0_[r.y] = std::min(face_x0_[r.y], r.x0);
+      face_x1_[r.y] = std::max(face_x1_[r.y], r.x1);
+    }
+  }
   // foreground = all pixels minus the background regions, then opened
   for (int y = 0; y < h; ++y) {
     std::uint64_t* row = work_a_ + static_cast<std::size_t>(y) * cur_words_;
@@ -624,6 +646,89 @@ bool PortableVision::label_background(int w, int h, const LaserSpot& spot, float
   morph<false>(work_a_, work_b_, cur_words_, h, cfg_.open_radius_px, lm);
   morph<true>(work_a_, work_b_, cur_words_, h, cfg_.open_radius_px, lm);
   return true;
+}
+
+/// Mark the cast shadows among the enclosed non-edge regions as background (sides bit 16): a
+/// region in the lower half of the seed's region or below it, sticking out of its column span
+/// (a shadow falls on the table beside the object; a label band or a cap lies within its width),
+/// whose mean colour is that of the ground just outside it, darker (looks_like_shadow).
+void PortableVision::reject_shadows(const ImageView& f, std::int32_t seed_root, std::int32_t keep) noexcept {
+  const int w = f.width, h = f.height;
+  // the seed region's box (its runs) and the candidates' statistics, in one pass over the runs
+  int sx0 = w, sx1 = -1, sy0 = h, sy1 = -1;
+  int n_stats = 0;
+  const std::int32_t min_area = std::max(16, cfg_.min_region_px);
+  for (std::int32_t i = 0; i < n_runs_; ++i) {
+    const Run& r = runs_[i];
+    const std::int32_t root = r.parent;
+    if (root == seed_root) {
+      sx0 = std::min(sx0, static_cast<int>(r.x0)); sx1 = std::max(sx1, static_cast<int>(r.x1));
+      sy0 = std::min(sy0, static_cast<int>(r.y)); sy1 = std::max(sy1, static_cast<int>(r.y));
+      continue;
+    }
+    if (runs_[root].sides != 0 || root == keep || runs_[root].area < min_area) continue;
+    if (root == i) {  // the first run of a region is its root: open a slot
+      if (n_stats >= kMaxRegionStats) { runs_[root].contact = -1; continue; }
+      RegionStats& st = stats_[n_stats];
+      st.root = root;
+      st.x0 = r.x0; st.x1 = r.x1; st.y0 = r.y; st.y1 = r.y;
+      st.n = 0;
+      st.sum[0] = st.sum[1] = st.sum[2] = 0;
+      runs_[root].contact = n_stats++;  // enclosed regions have no border contact: the slot
+    }
+    const std::int32_t slot = runs_[root].contact;
+    if (slot < 0) continue;
+    RegionStats& st = stats_[slot];
+    st.x0 = std::min(st.x0, r.x0); st.x1 = std::max(st.x1, r.x1); st.y1 = r.y;
+    const std::uint8_t* p = f.pixel(r.x0, r.y);
+    const std::ptrdiff_t cs = f.channel_stride;
+    std::int32_t b = 0, g = 0, rr = 0;
+    for (int x = r.x0; x <= r.x1; ++x, p += f.pixel_stride) { b += p[0]; g += p[cs]; rr += p[2 * cs]; }
+    st.sum[0] += b; st.sum[1] += g; st.sum[2] += rr;
+    st.n += r.x1 - r.x0 + 1;
+  }
+  if (sx1 < 0) return;
+  const int margin = 3;
+  const int mid_y = (sy0 + sy1) / 2;
+  auto ground_at = [&](int x, int y, float out[3]) {
+    if (x < 1 || x >= w - 1 || y < 1 || y >= h - 1) return false;
+    const std::int32_t i = run_at(runs_, row_start_, x, y);
+    if (i < 0) return false;
+    const std::int32_t rt = runs_[i].parent;
+    if (runs_[rt].sides == 0 || rt == keep || (runs_[rt].sides & 16)) return false;  // not open ground
+    float acc[3] = {0, 0, 0};
+    for (int yy = y - 1; yy <= y + 1; ++yy) {
+      const std::uint8_t* p = f.pixel(x - 1, yy);
+      for (int k = 0; k < 3; ++k, p += f.pixel_stride)
+        for (int c = 0; c < 3; ++c) acc[c] += p[c * f.channel_stride];
+    }
+    for (int c = 0; c < 3; ++c) out[c] = acc[c] / 9.0f;
+    return true;
+  };
+  for (int k = 0; k < n_stats; ++k) {
+    RegionStats& st = stats_[k];
+    runs_[st.root].contact = 0;
+    const int stick_left = sx0 - margin - st.x0, stick_right = st.x1 - (sx1 + margin);
+    if (stick_left <= 0 && stick_right <= 0) continue;  // within the seed region's columns
+    if (st.y0 < mid_y) continue;                         // not in the lower part
+    const float inv = 1.0f / static_cast<float>(st.n);
+    const float c[3] = {st.sum[0] * inv, st.sum[1] * inv, st.sum[2] * inv};
+    // the ground just outside the region: left, right and below, a few pixels past its edge band
+    const int xm = (st.x0 + st.x1) / 2, ym = (st.y0 + st.y1) / 2;
+    int agree = 0, disagree = 0;
+    const int px[3][2] = {{-1, 0}, {1, 0}, {0, 1}};
+    for (const auto& d : px) {
+      for (int dist : {4, 7, 11}) {
+        const int x = d[0] < 0 ? st.x0 - dist : (d[0] > 0 ? st.x1 + dist : xm);
+        const int y = d[1] > 0 ? st.y1 + dist : ym;
+        float g[3];
+        if (!ground_at(x, y, g)) continue;
+        if (looks_like_shadow(cfg_, c, g)) ++agree; else ++disagree;
+        break;
+      }
+    }
+    if (agree > 0 && agree >= disagree) runs_[st.root].sides = 16;
+  }
 }
 
 bool PortableVision::label_foreground(int w, int h) noexcept {
@@ -685,6 +790,17 @@ void PortableVision::measure_target(std::int32_t root, int w, int h, float dista
     cov(0, 1) = cov(1, 0) = sxy0 / n0 - mx * my;
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);  // fixed size: no heap
     u = es.eigenvectors().col(1);                             // largest eigenvalue: long axis
+    if (detail::near_isotropic(cov(0, 0), cov(1, 1), cov(0, 1))) {
+      const double th = detail::min_area_direction(std::atan2(u.y(), u.x()), mx, my, [&](auto&& fn) {
+        for (std::int32_t i = 0; i < n_runs_; ++i) {
+          const Run& r = runs_[i];
+          if (r.parent != root) continue;
+          fn(static_cast<double>(r.x0), static_cast<double>(r.y));
+          fn(static_cast<double>(r.x1), static_cast<double>(r.y));
+        }
+      });
+      u = Eigen::Vector2d(std::cos(th), std::sin(th));
+    }
     if (u.x() < 0 || (u.x() == 0 && u.y() < 0)) u = -u;
     v = Eigen::Vector2d(-u.y(), u.x());
   };
@@ -746,19 +862,15 @@ void PortableVision::measure_target(std::int32_t root, int w, int h, float dista
       spread(pu_, nbu, a0 - ou0, a1 - ou0, len);
       spread(pv_, nbv, b0 - ov0, b1 - ov0, len);
     }
-    auto robust = [&](float* d, int nb, double& lo_t, double& hi_t, double base) {
-      float acc = 0.0f, peak = 0.0f;
-      for (int b = 0; b <= nb; ++b) { acc += d[b]; d[b] = acc; peak = std::max(peak, acc); }
-      const float thr = cfg_.extent_profile_fraction * peak;
-      int lo = 0, hi = nb;
-      while (lo < nb && d[lo] < thr) ++lo;
-      while (hi > lo && d[hi] < thr) --hi;
+    auto robust = [&](float* d, int nb, double& lo_t, double& hi_t, double base, bool short_axis) {
+      int lo, hi;
+      profile_range(d, nb, cfg_.extent_profile_fraction, short_axis, lo, hi);
       lo_t = base + lo;
       hi_t = base + hi + 1.0;
     };
     double ulo, uhi, vlo, vhi;
-    robust(pu_, nbu, ulo, uhi, ou0);
-    robust(pv_, nbv, vlo, vhi, ov0);
+    robust(pu_, nbu, ulo, uhi, ou0, false);
+    robust(pv_, nbv, vlo, vhi, ov0, true);
     double nu0 = 1e30, nu1 = -1e30, nv0 = 1e30, nv1 = -1e30;
     for (std::int32_t i = 0; i < n_runs_; ++i) {
       const Run& r = runs_[i];
@@ -867,6 +979,10 @@ void PortableVision::measure_target(std::int32_t root, int w, int h, float dista
     long_px = 0.5 * (long_px + span(iw[0], iw[1]));
     short_px = 0.5 * (short_px + span(iw[2], iw[3]));
   }
+  if (have_face_ && cfg_.face_refinement) {
+    const double band_v = inner ? span(ow[2], ow[3]) - span(iw[2], iw[3]) : 0.0;
+    short_px = face_short_extent(face_x0_, face_x1_, h, mx, my, u.x(), u.y(), long_px, short_px, band_v);
+  }
   if (short_px > long_px) {  // nearly round and measured the other way: S <= L by definition
     std::swap(short_px, long_px);
     const Eigen::Vector2d t = u;
@@ -941,6 +1057,7 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
   m.distance_m = distance_m;
   target_root_ = -1;
   n_runs_ = 0;
+  have_face_ = false;
   if (!ready_) { m.reason = Reason::NotInitialised; return m; }
   if (f.data == nullptr || f.width < 8 || f.height < 8) { m.reason = Reason::InvalidFrame; return m; }
   if (f.width > max_w_ || f.height > max_h_) { m.reason = Reason::FrameTooLarge; return m; }
@@ -966,7 +1083,7 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
   m.edge_threshold = threshold;
   edge_map(f, threshold);
   stage_mark(3);
-  const bool background_ok = label_background(f.width, f.height, spot, m.seed_x, m.seed_y);
+  const bool background_ok = label_background(f, spot, m.seed_x, m.seed_y);
   stage_mark(4);
   const bool foreground_ok = background_ok && label_foreground(f.width, f.height);
   stage_mark(5);

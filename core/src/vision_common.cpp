@@ -1,5 +1,7 @@
 // Pieces shared by both backends: configuration checks, laser spot, pinhole metric size.
 #include <cmath>
+#include <cstdint>
+#include <initializer_list>
 
 #include "cvs/vision.hpp"
 
@@ -15,6 +17,9 @@ Status VisionConfig::validate() const noexcept {
   if (!(cut_object_max_fraction >= 0.0f && cut_object_max_fraction <= 1.0f)) return Status::InvalidArgument;
   if (!(extent_profile_fraction >= 0.0f && extent_profile_fraction < 1.0f)) return Status::InvalidArgument;
   if (!(round_sag_fraction >= 0.0f && round_sag_fraction <= 2.0f)) return Status::InvalidArgument;
+  if (!(shadow_min_ratio > 0.0f && shadow_min_ratio < shadow_max_ratio && shadow_max_ratio < 1.0f))
+    return Status::InvalidArgument;
+  if (!(shadow_chroma_tolerance >= 0.0f && shadow_chroma_tolerance <= 0.5f)) return Status::InvalidArgument;
   if (!(seed_search_radius >= 0.0f && seed_search_radius <= 1.0f)) return Status::InvalidArgument;
   if (laser_min_excess < 1 || laser_max_pixels < 1) return Status::InvalidArgument;
   if (!(laser_search_fraction > 0.0f && laser_search_fraction <= 1.0f)) return Status::InvalidArgument;
@@ -116,6 +121,76 @@ float round_object_factor(const CameraModel& cam, const VisionConfig& cfg, float
   // silhouette at D + S/2: S = s0 (D + S/2) / D  =>  S = s0 / (1 - s0 / (2 D))
   const float q = short_m / (2.0f * distance_m);
   return q < 0.5f ? 1.0f / (1.0f - q) : 1.0f;
+}
+
+void profile_range(float* d, int nb, float fraction, bool cut_plateaus, int& lo, int& hi) noexcept {
+  float acc = 0.0f, peak = 0.0f;
+  for (int b = 0; b <= nb; ++b) { acc += d[b]; d[b] = acc; peak = peak > acc ? peak : acc; }
+  const float thr = fraction * peak;
+  lo = 0;
+  hi = nb;
+  while (lo < nb && d[lo] < thr) ++lo;
+  while (hi > lo && d[hi] < thr) --hi;
+  if (fraction <= 0.0f) return;
+  if (!cut_plateaus) return;
+  // A plateau: the bins before the profile first reaches half its peak, at least 4 of them and
+  // 4 % of the span, low (mean <= 0.3 peak; a ball's flank averages 0.35) and flat (no bin above
+  // 0.4 peak before the step).
+  const int span = hi - lo + 1;
+  const int min_width = span / 25 > 4 ? span / 25 : 4;
+  auto cut = [&](int from, int step, int limit) -> int {  // returns the new end (from if no cut)
+    int s = from;
+    while (s != limit && d[s] < 0.5f * peak) s += step;
+    const int width = (s - from) * step;
+    if (width < min_width || s == limit) return from;
+    float sum = 0.0f;
+    for (int i = 0; i < width; ++i) sum += d[from + step * i];
+    const float mean = sum / static_cast<float>(width);
+    if (mean > 0.3f * peak) return from;
+    // the object begins where the profile leaves the plateau level
+    int c = s;
+    while (c != from && d[c - step] > 1.6f * mean) c -= step;
+    // flat: nothing on the plateau proper (up to c) rises above 0.4 of the peak
+    const int pw = (c - from) * step;
+    if (pw < min_width) return from;
+    for (int i = 0; i < pw; ++i) if (d[from + step * i] > 0.4f * peak) return from;
+    return c;
+  };
+  const int new_lo = cut(lo, +1, hi);
+  const int new_hi = cut(hi, -1, new_lo);
+  if (new_lo <= new_hi) { lo = new_lo; hi = new_hi; }
+}
+
+double face_short_extent(const std::int16_t* face_x0, const std::int16_t* face_x1, int h, double mx, double my,
+                         double ux, double uy, double long_px, double short_px, double band_v) noexcept {
+  if (face_x0 == nullptr || face_x1 == nullptr) return short_px;
+  const double vx = -uy, vy = ux;
+  double u0 = 1e30, u1 = -1e30, v0 = 1e30, v1 = -1e30;
+  for (int y = 0; y < h; ++y) {
+    if (face_x0[y] > face_x1[y]) continue;
+    for (int x : {static_cast<int>(face_x0[y]), static_cast<int>(face_x1[y])}) {
+      const double pu = (x - mx) * ux + (y - my) * uy, pv = (x - mx) * vx + (y - my) * vy;
+      u0 = pu < u0 ? pu : u0; u1 = pu > u1 ? pu : u1; v0 = pv < v0 ? pv : v0; v1 = pv > v1 ? pv : v1;
+    }
+  }
+  if (u1 < u0) return short_px;
+  const double fu = u1 - u0 + 1.0, fv = v1 - v0 + 1.0;  // pixel-centre extremes + one pixel
+  if (fu < 0.6 * long_px || fv < 0.5 * short_px) return short_px;
+  const double band = band_v < 0.0 ? 0.0 : (band_v > 12.0 ? 12.0 : band_v);
+  const double s = fv + band;
+  return s < short_px - 1.0 ? s : short_px;
+}
+
+bool looks_like_shadow(const VisionConfig& cfg, const float region[3], const float ground[3]) noexcept {
+  const float lr = region[0] + region[1] + region[2];
+  const float lg = ground[0] + ground[1] + ground[2];
+  if (!(lg >= 30.0f) || !(lr > 0.0f)) return false;  // no light to take away
+  const float k = lr / lg;
+  if (k < cfg.shadow_min_ratio || k > cfg.shadow_max_ratio) return false;
+  for (int c = 0; c < 3; ++c) {
+    if (std::fabs(region[c] / lr - ground[c] / lg) > cfg.shadow_chroma_tolerance) return false;
+  }
+  return true;
 }
 
 float laser_spot_radius(const LaserSpot& spot) noexcept {

@@ -171,6 +171,12 @@ class VisionParams:
     seed_search_radius: float = field(default=0.06, metadata=_num(0.0, 1.0))
     cut_object_max_fraction: float = field(default=0.5, metadata=_num(0.0, 1.0))
     extent_profile_fraction: float = field(default=0.12, metadata=_num(0.0, 0.9))
+    shadow_rejection: bool = True
+    face_refinement: bool = True
+    distance_consensus: bool = True
+    shadow_min_ratio: float = field(default=0.15, metadata=_num(0.0, 1.0, lo_open=True))
+    shadow_max_ratio: float = field(default=0.92, metadata=_num(0.0, 1.0, lo_open=True))
+    shadow_chroma_tolerance: float = field(default=0.035, metadata=_num(0.0, 0.5))
     laser_enabled: bool = True
     laser_min_red: int = field(default=180, metadata=_num(0, 255))
     laser_min_excess: int = field(default=40, metadata=_num(1, 255))
@@ -187,6 +193,10 @@ class VisionParams:
         if not self.distance_min_m < self.distance_max_m:
             raise ConfigError(f"{prefix}.distance_max_m",
                               f"{self.distance_max_m} must exceed distance_min_m = {self.distance_min_m}")
+        if not self.shadow_min_ratio < self.shadow_max_ratio < 1.0:
+            raise ConfigError(f"{prefix}.shadow_max_ratio",
+                              f"{self.shadow_max_ratio} must exceed shadow_min_ratio = {self.shadow_min_ratio} "
+                              f"and be below 1 (a shadow is darker than its ground)")
 
 
 # name -> (dataclass, builder); sections are optional in a user file but always present in Config.

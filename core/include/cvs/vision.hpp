@@ -48,6 +48,30 @@ LaserSpot find_laser_spot(const ImageView& frame, const VisionConfig& cfg, float
 /// region the spot lies on begins.
 float laser_spot_radius(const LaserSpot& spot) noexcept;
 
+/// The robust range [lo, hi] of an extent profile: `d` holds nb + 1 bin increments (a run adds
+/// its density at its first bin and subtracts it past its last) and is turned into the profile
+/// in place. The ends holding less than `fraction` of the fullest bin are dropped; with
+/// `cut_plateaus` (the short-axis profile) so is a low flat plateau at either end that the profile
+/// leaves with a step: a cast shadow beside an upright object (a ball or a slanted side rises
+/// without a plateau).
+void profile_range(float* d, int nb, float fraction, bool cut_plateaus, int& lo, int& hi) noexcept;
+
+/// The short extent [px] of the face under the seed when that face spans the target, else
+/// `short_px`. The face is the non-edge region the laser spot lies on, given by its first and last
+/// pixel per row (`face_x0[y] > face_x1[y]` where absent). A target's outline also holds what
+/// lies on it but is not the object's front: the top face of a box seen from above, the shadow
+/// along the bottom of a lying pen, a shadow beside a can. When the face covers at least
+/// 60 % of the target's long extent and half its short one, the short extent is the face's (its
+/// edge band added back, `band_v` px in all, measured on the target), if that is smaller.
+double face_short_extent(const std::int16_t* face_x0, const std::int16_t* face_x1, int h, double mx, double my,
+                         double ux, double uy, double long_px, double short_px, double band_v) noexcept;
+
+/// Whether a region of mean colour `region` (B, G, R) beside ground of colour `ground` looks like
+/// the object's cast shadow on that ground: the same chromaticity, darker by a factor in
+/// [shadow_min_ratio, shadow_max_ratio] (a shadow takes away light, not colour; a power-law
+/// gamma keeps the channel ratios).
+bool looks_like_shadow(const VisionConfig& cfg, const float region[3], const float ground[3]) noexcept;
+
 /// What the depth model needs of the target's outline (pixel rows and widths, -1 when absent).
 struct OutlineProbe {
   float centre_x;         ///< middle of the region's horizontal span [px]
@@ -106,12 +130,21 @@ class PortableVision final : public VisionEngine {
     std::int32_t area;    ///< pixels of the region (valid on roots after labelling)
     std::int32_t contact; ///< border pixels of the region (valid on roots)
   };
+  /// Statistics of a candidate shadow region (an enclosed non-edge region near the seed).
+  struct RegionStats {
+    std::int32_t root;
+    std::int16_t x0, x1, y0, y1;  ///< bounding box
+    std::int32_t n;
+    std::int32_t sum[3];          ///< B, G, R sums
+  };
+  static constexpr int kMaxRegionStats = 384;
 
  private:
   // stages (portable/*.cpp)
   float estimate_threshold(const ImageView& f) noexcept;
   void edge_map(const ImageView& f, float threshold) noexcept;
-  bool label_background(int w, int h, const LaserSpot& spot, float sx, float sy) noexcept;  // non-edge regions reaching the border
+  bool label_background(const ImageView& f, const LaserSpot& spot, float sx, float sy) noexcept;  // non-edge regions reaching the border
+  void reject_shadows(const ImageView& f, std::int32_t seed_root, std::int32_t keep) noexcept;
   bool label_foreground(int w, int h) noexcept;   // runs of the opened foreground
   std::int32_t pick_target(int w, int h, float sx, float sy) noexcept;
   void measure_target(std::int32_t root, int w, int h, float distance_m, Measurement& m) noexcept;
@@ -133,6 +166,10 @@ class PortableVision final : public VisionEngine {
   std::int32_t* grad_ = nullptr;      // one row of per-byte squared gradients
   std::uint32_t* hist_ = nullptr;     // threshold samples
   float* prof_ = nullptr;             // two extent profiles
+  RegionStats* stats_ = nullptr;      // candidate shadow regions
+  std::int16_t* face_x0_ = nullptr;   // the face under the seed: first pixel per row ...
+  std::int16_t* face_x1_ = nullptr;   // ... and last (x0 > x1: none)
+  bool have_face_ = false;
   int prof_bins_ = 0;
 };
 

@@ -27,6 +27,17 @@ struct VisionConfig {
   /// When the seed falls outside every region, take the nearest one within this radius,
   /// as a fraction of the image diagonal.
   float seed_search_radius = 0.06f;
+  /// Cast shadows: an enclosed region beside the object (sticking out of the column span of the
+  /// region under the seed, in its lower part) whose colour is the adjacent ground's, darker by a
+  /// factor within [shadow_min_ratio, shadow_max_ratio] and with its chromaticity within
+  /// shadow_chroma_tolerance, is background.
+  bool shadow_rejection = true;
+  float shadow_min_ratio = 0.15f;
+  float shadow_max_ratio = 0.92f;
+  float shadow_chroma_tolerance = 0.035f;
+  /// Measure the short axis on the face under the seed when it spans the target
+  /// (face_short_extent): excludes top faces seen from above and shadows along the base.
+  bool face_refinement = true;
   // --- laser spot ------------------------------------------------------------------------------
   bool laser_enabled = true;
   std::uint8_t laser_min_red = 180;    ///< R of a spot pixel at least this
@@ -43,6 +54,10 @@ struct VisionConfig {
   bool round_depth_correction = true;
   /// Roundness: the measured sag of the base arc must reach this fraction of a cylinder's.
   float round_sag_fraction = 0.5f;
+  /// estimate(): frames whose reading is not the one most frames agree on (the nearest cluster
+  /// shared by at least two frames and a fifth of them; see cvs/distance.hpp) are measured at the
+  /// agreed distance.
+  bool distance_consensus = true;
   float distance_min_m = 0.03f;  ///< SRF04 range: 3 cm ...
   float distance_max_m = 3.0f;   ///< ... to 3 m
 

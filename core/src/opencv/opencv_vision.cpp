@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "cvs/vision.hpp"
+#include "../axes_refine.hpp"
 
 namespace cvs {
 
@@ -26,6 +27,8 @@ class OpenCvVision final : public VisionEngine {
   // buffers reused from frame to frame
   cv::Mat packed_, gx_, gy_, mag2_, edges_, closed_, labels_, stats_, centroids_, fg_, target_;
   bool have_target_ = false;
+  std::vector<std::int16_t> face_x0_, face_x1_;  // the face under the seed, per row
+  bool have_face_ = false;
 };
 
 namespace {
@@ -52,6 +55,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   Measurement m;
   m.distance_m = distance_m;
   have_target_ = false;
+  have_face_ = false;
   if (f.data == nullptr || f.width < 8 || f.height < 8) { m.reason = Reason::InvalidFrame; return m; }
   if (!(distance_m >= cfg_.distance_min_m && distance_m <= cfg_.distance_max_m)) {
     m.reason = Reason::InvalidDistance;
@@ -142,6 +146,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
       for (const auto& v : votes) if (v.second > best_votes) { best = v.first; best_votes = v.second; }
       if (best > 0) l = best;
     }
+    const bool seed_enclosed = l > 0 && touches[static_cast<std::size_t>(l)] == 0;
     if (l > 0) {
       const unsigned sides = touches[static_cast<std::size_t>(l)];
       const bool one_side = sides != 0 && (sides & (sides - 1)) == 0;
@@ -149,6 +154,89 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
       if (one_side && contact[static_cast<std::size_t>(l)] <= cfg_.cut_object_max_fraction * side_len &&
           stats_.at<int>(l, cv::CC_STAT_AREA) <= cfg_.cut_object_max_fraction * static_cast<float>(w) * h)
         touches[static_cast<std::size_t>(l)] = 0;
+    }
+    if (cfg_.shadow_rejection && l > 0) {
+      // cast shadows (the portable backend's reject_shadows, region for region)
+      int sx0 = w, sx1 = -1, sy0 = h, sy1 = -1;
+      const int min_area = std::max(16, cfg_.min_region_px);
+      auto candidate = [&](int lab) {
+        return lab > 0 && lab != l && touches[static_cast<std::size_t>(lab)] == 0 &&
+               stats_.at<int>(lab, cv::CC_STAT_AREA) >= min_area;
+      };
+      struct St { int lab, x0, x1, y0, y1, n; std::int32_t sum[3]; };
+      std::vector<int> slot(static_cast<std::size_t>(n_bg), -1);
+      std::vector<St> st;
+      for (int y = 0; y < h; ++y) {
+        const int* lr = labels_.ptr<int>(y);
+        const std::uint8_t* p = img.ptr<std::uint8_t>(y);
+        for (int x = 0; x < w; ++x) {
+          const int lab = lr[x];
+          if (lab == l) { sx0 = std::min(sx0, x); sx1 = std::max(sx1, x); sy0 = std::min(sy0, y); sy1 = std::max(sy1, y); continue; }
+          if (!candidate(lab)) continue;
+          int& k = slot[static_cast<std::size_t>(lab)];
+          if (k == -1) {
+            if (static_cast<int>(st.size()) >= PortableVision::kMaxRegionStats) { k = -2; continue; }
+            k = static_cast<int>(st.size());
+            st.push_back(St{lab, x, x, y, y, 0, {0, 0, 0}});
+          }
+          if (k < 0) continue;
+          St& s = st[static_cast<std::size_t>(k)];
+          s.x0 = std::min(s.x0, x); s.x1 = std::max(s.x1, x); s.y1 = y;
+          s.sum[0] += p[3 * x]; s.sum[1] += p[3 * x + 1]; s.sum[2] += p[3 * x + 2];
+          ++s.n;
+        }
+      }
+      if (sx1 >= 0) {
+        const int margin = 3, mid_y = (sy0 + sy1) / 2;
+        auto ground_at = [&](int x, int y, float out[3]) {
+          if (x < 1 || x >= w - 1 || y < 1 || y >= h - 1) return false;
+          const int lab = labels_.at<int>(y, x);
+          if (lab <= 0 || touches[static_cast<std::size_t>(lab)] == 0 || (touches[static_cast<std::size_t>(lab)] & 16))
+            return false;
+          float acc[3] = {0, 0, 0};
+          for (int yy = y - 1; yy <= y + 1; ++yy) {
+            const std::uint8_t* p = img.ptr<std::uint8_t>(yy);
+            for (int xx = x - 1; xx <= x + 1; ++xx)
+              for (int c = 0; c < 3; ++c) acc[c] += p[3 * xx + c];
+          }
+          for (int c = 0; c < 3; ++c) out[c] = acc[c] / 9.0f;
+          return true;
+        };
+        for (const St& s : st) {
+          if (sx0 - margin - s.x0 <= 0 && s.x1 - (sx1 + margin) <= 0) continue;
+          if (s.y0 < mid_y) continue;
+          const float inv = 1.0f / static_cast<float>(s.n);
+          const float c[3] = {s.sum[0] * inv, s.sum[1] * inv, s.sum[2] * inv};
+          const int xm = (s.x0 + s.x1) / 2, ym = (s.y0 + s.y1) / 2;
+          int agree = 0, disagree = 0;
+          const int px[3][2] = {{-1, 0}, {1, 0}, {0, 1}};
+          for (const auto& d : px) {
+            for (int dist : {4, 7, 11}) {
+              const int x = d[0] < 0 ? s.x0 - dist : (d[0] > 0 ? s.x1 + dist : xm);
+              const int y = d[1] > 0 ? s.y1 + dist : ym;
+              float g[3];
+              if (!ground_at(x, y, g)) continue;
+              if (looks_like_shadow(cfg_, c, g)) ++agree; else ++disagree;
+              break;
+            }
+          }
+          if (agree > 0 && agree >= disagree) touches[static_cast<std::size_t>(s.lab)] = 16;
+        }
+      }
+    }
+    // the face under the seed, row by row (not when it is an object cut by the border)
+    have_face_ = seed_enclosed;
+    if (have_face_) {
+      face_x0_.assign(static_cast<std::size_t>(h), 32767);
+      face_x1_.assign(static_cast<std::size_t>(h), -1);
+      for (int y = 0; y < h; ++y) {
+        const int* lr = labels_.ptr<int>(y);
+        for (int x = 0; x < w; ++x) {
+          if (lr[x] != l) continue;
+          face_x0_[static_cast<std::size_t>(y)] = std::min<std::int16_t>(face_x0_[static_cast<std::size_t>(y)], static_cast<std::int16_t>(x));
+          face_x1_[static_cast<std::size_t>(y)] = static_cast<std::int16_t>(x);
+        }
+      }
     }
   }
   fg_.create(h, w, CV_8U);
@@ -199,7 +287,19 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   auto set_axes = [&](double m00, double m10, double m01, double mu20, double mu11, double mu02) {
     mx = m10 / m00;
     my = m01 / m00;
-    const double theta = 0.5 * std::atan2(2.0 * (mu11 / m00), mu20 / m00 - mu02 / m00);  // long-axis angle
+    double theta = 0.5 * std::atan2(2.0 * (mu11 / m00), mu20 / m00 - mu02 / m00);  // long-axis angle
+    if (detail::near_isotropic(mu20 / m00, mu02 / m00, mu11 / m00)) {
+      theta = detail::min_area_direction(theta, mx, my, [&](auto&& fn) {
+        for (int y = 0; y < target_.rows; ++y) {
+          const std::uint8_t* row = target_.ptr<std::uint8_t>(y);
+          for (int x = 0; x < target_.cols; ++x) {
+            if (!row[x]) continue;
+            const bool left = x == 0 || !row[x - 1], right = x == target_.cols - 1 || !row[x + 1];
+            if (left || right) fn(static_cast<double>(x), static_cast<double>(y));
+          }
+        }
+      });
+    }
     ux = std::cos(theta);
     uy = std::sin(theta);
     if (ux < 0 || (ux == 0 && uy < 0)) { ux = -ux; uy = -uy; }
@@ -297,19 +397,15 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
       spread(hu, nbu, a0 - u0, a1 - u0, len);
       spread(hv, nbv, b0 - v0, b1 - v0, len);
     }
-    auto range = [&](std::vector<float>& d, int nb, double base, double& lo_t, double& hi_t) {
-      float acc = 0.0f, peak = 0.0f;
-      for (int i = 0; i <= nb; ++i) { acc += d[static_cast<std::size_t>(i)]; d[static_cast<std::size_t>(i)] = acc; peak = std::max(peak, acc); }
-      const float thr = cfg_.extent_profile_fraction * peak;
-      int lo = 0, hi = nb;
-      while (lo < nb && d[static_cast<std::size_t>(lo)] < thr) ++lo;
-      while (hi > lo && d[static_cast<std::size_t>(hi)] < thr) --hi;
+    auto range = [&](std::vector<float>& d, int nb, double base, double& lo_t, double& hi_t, bool short_axis) {
+      int lo, hi;
+      profile_range(d.data(), nb, cfg_.extent_profile_fraction, short_axis, lo, hi);
       lo_t = base + lo;
       hi_t = base + hi + 1.0;
     };
     double ulo, uhi, vlo, vhi;
-    range(hu, nbu, u0, ulo, uhi);
-    range(hv, nbv, v0, vlo, vhi);
+    range(hu, nbu, u0, ulo, uhi, false);
+    range(hv, nbv, v0, vlo, vhi, true);
     std::vector<double> tu, tv;
     boundary(target_, tu, tv);
     const double a = corrected(tu, ulo, uhi), b = corrected(tv, vlo, vhi);
@@ -362,6 +458,10 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   if (cfg_.subpixel_extents && have_inner) {
     long_px = 0.5 * (olu + ilu);
     short_px = 0.5 * (olv + ilv);
+  }
+  if (have_face_ && cfg_.face_refinement) {
+    const double band_v = have_inner ? olv - ilv : 0.0;
+    short_px = face_short_extent(face_x0_.data(), face_x1_.data(), h, mx, my, ux, uy, long_px, short_px, band_v);
   }
   if (short_px > long_px) {  // nearly round and measured the other way: S <= L by definition
     std::swap(short_px, long_px);

@@ -1,0 +1,125 @@
+// The robustness pieces of the vision core, each against a case worked by hand: the distance
+// consensus, the profile range with its plateau cut, the shadow colour test, the face extent and
+// the orientation of nearly square regions.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "cvs/distance.hpp"
+#include "cvs/vision.hpp"
+#include "../src/axes_refine.hpp"
+
+TEST_CASE("distance consensus: the nearest cluster shared by enough frames wins") {
+  // a tennis ball at 0.55 m answered in two frames; the wall at 0.865 m in the other eight
+  const float r[10] = {0.550f, 0.864f, 0.865f, 0.865f, 0.555f, 0.866f, 0.866f, 0.867f, 0.866f, 0.867f};
+  const cvs::DistanceConsensus c = cvs::distance_consensus(r, 10, 0.03f, 3.0f);
+  REQUIRE(c.ok);
+  CHECK(c.n_valid == 10);
+  CHECK(c.n_agree == 2);
+  CHECK(c.distance_m == doctest::Approx(0.5525f));
+  CHECK(cvs::agrees_with(c, 0.56f));
+  CHECK_FALSE(cvs::agrees_with(c, 0.866f));
+}
+
+TEST_CASE("distance consensus: one stray near reading does not outvote the rest") {
+  const float r[10] = {0.31f, 0.50f, 0.51f, 0.50f, 0.505f, 0.51f, 0.50f, 0.495f, 0.50f, 0.51f};
+  const cvs::DistanceConsensus c = cvs::distance_consensus(r, 10, 0.03f, 3.0f);
+  REQUIRE(c.ok);
+  CHECK(c.n_agree == 9);
+  CHECK(c.distance_m == doctest::Approx(0.50f));
+}
+
+TEST_CASE("distance consensus: NaN and out-of-range readings are ignored; nothing valid is not ok") {
+  const float nan = std::nanf("");
+  const float r[4] = {nan, 5.0f, 0.01f, 0.40f};
+  const cvs::DistanceConsensus c = cvs::distance_consensus(r, 4, 0.03f, 3.0f);
+  REQUIRE(c.ok);
+  CHECK(c.n_valid == 1);
+  CHECK(c.distance_m == doctest::Approx(0.40f));  // a single reading: the largest cluster
+  const float none[2] = {nan, 9.0f};
+  CHECK_FALSE(cvs::distance_consensus(none, 2, 0.03f, 3.0f).ok);
+  CHECK_FALSE(cvs::distance_consensus(nullptr, 3, 0.03f, 3.0f).ok);
+  CHECK_FALSE(cvs::agrees_with(cvs::DistanceConsensus{}, 0.4f));
+}
+
+namespace {
+/// profile_range() on a profile given bin by bin (turned into the increments it expects).
+void range_of(const std::vector<float>& prof, bool cut, int& lo, int& hi) {
+  std::vector<float> d(prof.size() + 2, 0.0f);
+  float prev = 0.0f;
+  for (std::size_t i = 0; i < prof.size(); ++i) { d[i] = prof[i] - prev; prev = prof[i]; }
+  cvs::profile_range(d.data(), static_cast<int>(prof.size()) - 1, 0.12f, cut, lo, hi);
+}
+}  // namespace
+
+TEST_CASE("profile range: a low flat plateau beside a step is cut; a ball's flank is not") {
+  // an upright box 100 px wide and 170 tall with a shadow 24 px wide and 28 px tall at its side
+  std::vector<float> box(24, 28.0f);
+  box.insert(box.end(), 100, 170.0f);
+  int lo, hi;
+  range_of(box, false, lo, hi);
+  CHECK(lo == 0);  // 28 / 170 is above the 12 % threshold: kept without the plateau cut
+  range_of(box, true, lo, hi);
+  CHECK(lo == 24);
+  CHECK(hi == 123);
+  // a disc of radius 60: column heights 2 sqrt(r^2 - x^2)
+  std::vector<float> disc;
+  for (int x = -60; x <= 60; ++x) disc.push_back(2.0f * std::sqrt(std::max(0.0f, 3600.0f - x * x)));
+  range_of(disc, true, lo, hi);
+  int lo0, hi0;
+  range_of(disc, false, lo0, hi0);
+  CHECK(lo == lo0);
+  CHECK(hi == hi0);
+}
+
+TEST_CASE("shadow colour: darker ground of the same chromaticity, not another colour") {
+  const cvs::VisionConfig cfg;
+  const float table[3] = {218.0f, 220.0f, 223.0f};
+  const float shadow[3] = {127.0f, 124.0f, 122.0f};
+  const float green[3] = {60.0f, 140.0f, 50.0f};
+  const float brighter[3] = {240.0f, 241.0f, 245.0f};
+  const float black[3] = {5.0f, 5.0f, 5.0f};
+  CHECK(cvs::looks_like_shadow(cfg, shadow, table));
+  CHECK_FALSE(cvs::looks_like_shadow(cfg, green, table));
+  CHECK_FALSE(cvs::looks_like_shadow(cfg, brighter, table));
+  CHECK_FALSE(cvs::looks_like_shadow(cfg, black, table));  // below shadow_min_ratio
+  const float dark_ground[3] = {8.0f, 8.0f, 8.0f};
+  CHECK_FALSE(cvs::looks_like_shadow(cfg, black, dark_ground));  // no light to take away
+}
+
+TEST_CASE("face extent: the face under the laser sets S when it spans the target") {
+  // a lying box: front face rows 100..139 and columns 50..249; the target also holds its top
+  // face (rows 80..99), so the target's outline is 60 px tall
+  const int h = 200;
+  std::vector<std::int16_t> x0(h, 32767), x1(h, -1);
+  for (int y = 100; y < 140; ++y) { x0[y] = 50; x1[y] = 249; }
+  const double mx = 150, my = 110;
+  const double s = cvs::face_short_extent(x0.data(), x1.data(), h, mx, my, 1.0, 0.0, 204.0, 64.0, 4.0);
+  CHECK(s == doctest::Approx(44.0));  // 40 rows + the 4 px band
+  // a stripe a third of the width does not set S (it does not cover half of it)
+  std::vector<std::int16_t> y0(h, 32767), y1(h, -1);
+  for (int y = 20; y < 180; ++y) { y0[y] = 100; y1[y] = 150; }
+  CHECK(cvs::face_short_extent(y0.data(), y1.data(), h, 125, 100, 0.0, 1.0, 164.0, 154.0, 4.0) == 154.0);
+  // no face: unchanged
+  CHECK(cvs::face_short_extent(nullptr, nullptr, h, 0, 0, 1.0, 0.0, 100.0, 50.0, 4.0) == 50.0);
+}
+
+TEST_CASE("nearly square regions are oriented by their minimum-area rectangle") {
+  // a square 80 x 90 rotated by 10 degrees, as row ends
+  const double th = 10.0 * 3.14159265358979 / 180.0;
+  std::vector<double> px, py;
+  for (int i = -40; i <= 40; ++i)
+    for (int j = -45; j <= 45; ++j) {
+      if (std::abs(i) != 40 && std::abs(j) != 45) continue;
+      px.push_back(200 + j * std::cos(th) - i * std::sin(th));
+      py.push_back(200 + j * std::sin(th) + i * std::cos(th));
+    }
+  CHECK(cvs::detail::near_isotropic(1.0, 0.9, 0.05));
+  CHECK_FALSE(cvs::detail::near_isotropic(1.0, 0.3, 0.0));
+  const double got = cvs::detail::min_area_direction(0.3, 200, 200, [&](auto&& fn) {
+    for (std::size_t k = 0; k < px.size(); ++k) fn(px[k], py[k]);
+  });
+  CHECK(std::remainder(got - th, 3.14159265358979) == doctest::Approx(0.0).epsilon(0.01));
+}
