@@ -22,6 +22,9 @@ inline bool near_isotropic(double cxx, double cyy, double cxy) {
 /// 0.5 degree steps around the best).
 template <class ForEach>
 double min_area_direction(double theta0, double mx, double my, ForEach&& each) {
+  // the search grid from theta0 rounded to 1e-6 rad: both backends (whose moments agree to far
+  // better than that) search the very same angles
+  theta0 = std::nearbyint(theta0 * 1e6) * 1e-6;
   auto area = [&](double th, double& lu, double& lv) {
     const double ux = std::cos(th), uy = std::sin(th);
     double u0 = 1e30, u1 = -1e30, v0 = 1e30, v1 = -1e30;

@@ -19,6 +19,7 @@
 
 #include "cvs/vision.hpp"
 #include "axes_refine.hpp"
+#include "parts.hpp"
 
 #if defined(__SSE2__) && !defined(CVS_NO_SIMD)
 #include <emmintrin.h>
@@ -35,6 +36,9 @@ constexpr int kSampleRowStep = 8;  // threshold estimate: every 8th row ...
 constexpr int kSampleColStep = 4;  // ... and every 4th pixel
 constexpr std::uint64_t kOnes = ~std::uint64_t{0};
 constexpr double kPi = 3.14159265358979323846;
+using detail::kMergedSolidity;
+using detail::kPartAdjacencyPx;
+using detail::kPartBandPx;
 
 inline std::size_t align_up(std::size_t n) { return (n + 63u) & ~std::size_t{63}; }
 
@@ -349,7 +353,10 @@ std::size_t PortableVision::required_bytes(int w, int h, int max_runs) noexcept 
          align_up(3u * static_cast<std::size_t>(w) * sizeof(std::int32_t)) +
          align_up(samples * sizeof(std::uint32_t)) + align_up(2u * profile_bins(w, h) * sizeof(float)) +
          align_up(static_cast<std::size_t>(kMaxRegionStats) * sizeof(RegionStats)) +
-         2 * align_up(static_cast<std::size_t>(h) * sizeof(std::int16_t)) + 64;
+         2 * align_up(static_cast<std::size_t>(h) * sizeof(std::int16_t)) +
+         2 * align_up(static_cast<std::size_t>(h) * sizeof(detail::Span)) +
+         align_up(8u * static_cast<std::size_t>(h + 2) * sizeof(detail::HullPt)) +
+         align_up(static_cast<std::size_t>(kMaxParts) * sizeof(detail::PartStat)) + 64;
 }
 
 Status PortableVision::init(const CameraModel& cam, const VisionConfig& cfg, int max_width, int max_height,
@@ -392,6 +399,14 @@ Status PortableVision::init(const CameraModel& cam, const VisionConfig& cfg, int
   face_x0_ = reinterpret_cast<std::int16_t*>(base);
   base += align_up(static_cast<std::size_t>(max_height) * sizeof(std::int16_t));
   face_x1_ = reinterpret_cast<std::int16_t*>(base);
+  base += align_up(static_cast<std::size_t>(max_height) * sizeof(std::int16_t));
+  parts_u_ = base;
+  base += align_up(static_cast<std::size_t>(max_height) * sizeof(detail::Span));
+  parts_tmp_ = base;
+  base += align_up(static_cast<std::size_t>(max_height) * sizeof(detail::Span));
+  hull_pts_ = base;
+  base += align_up(8u * static_cast<std::size_t>(max_height + 2) * sizeof(detail::HullPt));
+  part_stats_ = base;
   n_runs_ = 0;
   target_root_ = -1;
   ready_ = true;
@@ -622,6 +637,7 @@ bool PortableVision::label_background(const ImageView& f, const LaserSpot& spot,
   if (cfg_.shadow_rejection && seed_root >= 0) reject_shadows(f, seed_root, keep);
   // the face under the seed, row by row (not when it is an object cut by the border)
   have_face_ = seed_root >= 0 && runs_[seed_root].sides == 0;
+  seed_enclosed_ = have_face_;
   if (have_face_) {
     for (int y = 0; y < h; ++y) { face_x0_[y] = 32767; face_x1_[y] = -1; }
     for (std::int32_t i = 0; i < n_runs_; ++i) {
@@ -630,6 +646,17 @@ bool PortableVision::label_background(const ImageView& f, const LaserSpot& spot,
       face_x0_[r.y] = std::min(face_x0_[r.y], r.x0);
       face_x1_[r.y] = std::max(face_x1_[r.y], r.x1);
     }
+  }
+  // the target's parts: grown from the region under the seed (also when it is a cut object)
+  auto* u = static_cast<detail::Span*>(parts_u_);
+  grouped_ = cfg_.part_grouping && seed_root >= 0 && (runs_[seed_root].sides == 0 || seed_root == keep);
+  if (grouped_) {
+    detail::grow_parts(runs_, n_runs_, h, seed_root,
+                       [&](std::int32_t p) { return runs_[p].sides == 0 && p != keep; },
+                       [&](std::int32_t p) -> std::int32_t& { return runs_[p].contact; }, u,
+                       static_cast<detail::Span*>(parts_tmp_), static_cast<detail::HullPt*>(hull_pts_),
+                       static_cast<detail::PartStat*>(part_stats_), kMaxParts, cfg_.part_min_solidity,
+                       kPartAdjacencyPx);
   }
   // foreground = all pixels minus the background regions, then opened
   for (int y = 0; y < h; ++y) {
@@ -729,6 +756,52 @@ void PortableVision::reject_shadows(const ImageView& f, std::int32_t seed_root, 
     }
     if (agree > 0 && agree >= disagree) runs_[st.root].sides = 16;
   }
+  for (std::int32_t i = 0; i < n_runs_; ++i)
+    if (runs_[i].parent == i && runs_[i].contact < 0) runs_[i].contact = 0;  // slots beyond capacity
+}
+
+/// Cut the foreground down to the target's parts: each row to the parts' span there (rows within
+/// kPartBandPx), widened by kPartBandPx on both sides (the edge band around and between them).
+void PortableVision::restrict_to_parts(int w, int h) noexcept {
+  const auto* u = static_cast<const detail::Span*>(parts_u_);
+  const int b = kPartBandPx;
+  for (int y = 0; y < h; ++y) {
+    int x0 = 32767, x1 = -1;
+    for (int yy = y - b < 0 ? 0 : y - b; yy <= y + b && yy < h; ++yy) {
+      if (detail::span_empty(u[yy])) continue;
+      x0 = std::min(x0, static_cast<int>(u[yy].x0));
+      x1 = std::max(x1, static_cast<int>(u[yy].x1));
+    }
+    std::uint64_t* row = work_a_ + static_cast<std::size_t>(y) * cur_words_;
+    if (x1 < 0) { for (int i = 0; i < cur_words_; ++i) row[i] = 0; continue; }
+    x0 -= b;
+    x1 += b;
+    if (x0 > 0) clear_bits(row, 0, x0 - 1);
+    if (x1 < w - 1) clear_bits(row, x1 + 1, w - 1);
+  }
+}
+
+/// The region is not one object: its outline is far from convex (another object beside or behind
+/// the target makes an L or a step), or it reaches the frame border while the face under the seed
+/// does not (texture cells joined up to the border).
+bool PortableVision::looks_merged(std::int32_t root, int w, int h) noexcept {
+  auto* sp = static_cast<detail::Span*>(parts_tmp_);
+  for (int y = 0; y < h; ++y) sp[y] = detail::Span{1, 0};
+  int y0 = h, y1 = -1;
+  bool border = false;
+  for (std::int32_t i = 0; i < n_runs_; ++i) {
+    const Run& r = runs_[i];
+    if (r.parent != root) continue;
+    detail::Span& s = sp[r.y];
+    if (detail::span_empty(s)) s = detail::Span{r.x0, r.x1};
+    else { s.x0 = std::min(s.x0, r.x0); s.x1 = std::max(s.x1, r.x1); }
+    y0 = std::min(y0, static_cast<int>(r.y));
+    y1 = std::max(y1, static_cast<int>(r.y));
+    if (r.x0 == 0 || r.x1 == w - 1 || r.y == 0 || r.y == h - 1) border = true;
+  }
+  if (y1 < 0) return false;
+  if (border && seed_enclosed_) return true;
+  return detail::span_solidity(sp, y0, y1, static_cast<detail::HullPt*>(hull_pts_)) < kMergedSolidity;
 }
 
 bool PortableVision::label_foreground(int w, int h) noexcept {
@@ -1058,6 +1131,8 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
   target_root_ = -1;
   n_runs_ = 0;
   have_face_ = false;
+  grouped_ = false;
+  seed_enclosed_ = false;
   if (!ready_) { m.reason = Reason::NotInitialised; return m; }
   if (f.data == nullptr || f.width < 8 || f.height < 8) { m.reason = Reason::InvalidFrame; return m; }
   if (f.width > max_w_ || f.height > max_h_) { m.reason = Reason::FrameTooLarge; return m; }
@@ -1092,7 +1167,17 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
     n_runs_ = 0;
     return m;
   }
-  const std::int32_t root = pick_target(f.width, f.height, m.seed_x, m.seed_y);
+  std::int32_t root = pick_target(f.width, f.height, m.seed_x, m.seed_y);
+  if (root >= 0 && grouped_ && looks_merged(root, f.width, f.height)) {
+    // the target's parts only (core/src/parts.hpp), labelled again
+    restrict_to_parts(f.width, f.height);
+    if (!label_foreground(f.width, f.height)) {
+      m.reason = Reason::TooComplex;
+      n_runs_ = 0;
+      return m;
+    }
+    root = pick_target(f.width, f.height, m.seed_x, m.seed_y);
+  }
   if (root < 0) { m.reason = Reason::NoRegion; return m; }
   stage_mark(6);
   measure_target(root, f.width, f.height, distance_m, m);

@@ -19,6 +19,7 @@ Status VisionConfig::validate() const noexcept {
   if (!(round_sag_fraction >= 0.0f && round_sag_fraction <= 2.0f)) return Status::InvalidArgument;
   if (!(shadow_min_ratio > 0.0f && shadow_min_ratio < shadow_max_ratio && shadow_max_ratio < 1.0f))
     return Status::InvalidArgument;
+  if (!(part_min_solidity >= 0.0f && part_min_solidity <= 1.0f)) return Status::InvalidArgument;
   if (!(shadow_chroma_tolerance >= 0.0f && shadow_chroma_tolerance <= 0.5f)) return Status::InvalidArgument;
   if (!(seed_search_radius >= 0.0f && seed_search_radius <= 1.0f)) return Status::InvalidArgument;
   if (laser_min_excess < 1 || laser_max_pixels < 1) return Status::InvalidArgument;

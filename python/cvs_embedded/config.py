@@ -173,6 +173,8 @@ class VisionParams:
     extent_profile_fraction: float = field(default=0.12, metadata=_num(0.0, 0.9))
     shadow_rejection: bool = True
     face_refinement: bool = True
+    part_grouping: bool = True
+    part_min_solidity: float = field(default=0.9, metadata=_num(0.0, 1.0))
     distance_consensus: bool = True
     shadow_min_ratio: float = field(default=0.15, metadata=_num(0.0, 1.0, lo_open=True))
     shadow_max_ratio: float = field(default=0.92, metadata=_num(0.0, 1.0, lo_open=True))
@@ -188,6 +190,7 @@ class VisionParams:
     distance_min_m: float = field(default=0.03, metadata=_num(0.0, 10.0, lo_open=True))
     distance_max_m: float = field(default=3.0, metadata=_num(0.0, 10.0, lo_open=True))
     min_valid_frames: int = field(default=3, metadata=_num(1, 256))
+    max_runs: int = field(default=0, metadata=_num(0, 100_000_000))
 
     def check(self, prefix: str) -> None:
         if not self.distance_min_m < self.distance_max_m:

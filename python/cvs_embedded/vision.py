@@ -127,7 +127,8 @@ def _core_vision_config(cfg: Config) -> Any:
     for name in ("edge_threshold_min", "edge_noise_factor", "close_radius_px", "open_radius_px",
                  "min_region_px", "max_region_fraction", "seed_search_radius", "cut_object_max_fraction",
                  "extent_profile_fraction", "laser_enabled",
-                 "shadow_rejection", "face_refinement", "distance_consensus", "shadow_min_ratio", "shadow_max_ratio", "shadow_chroma_tolerance",
+                 "shadow_rejection", "face_refinement", "distance_consensus",
+                 "part_grouping", "part_min_solidity", "shadow_min_ratio", "shadow_max_ratio", "shadow_chroma_tolerance",
                  "laser_min_red", "laser_min_excess", "laser_max_pixels", "laser_search_fraction",
                  "subpixel_extents", "round_depth_correction", "round_sag_fraction",
                  "distance_min_m", "distance_max_m"):
@@ -169,8 +170,12 @@ class Vision:
         if self.backend == "opencv" and not _core.has_opencv:
             raise ValueError("backend 'opencv' is not available: the extension was built without OpenCV")
         self._rules = rule_table(self.config)
+        # On the host the run capacity is no constraint: a quarter of the pixels never runs out
+        # (a textured table can take 8 runs per row and more); the firmware sizes its own.
+        runs = self.config.vision.max_runs or max(_core.default_max_runs(camera.width, camera.height),
+                                                  camera.width * camera.height // 4)
         self._engine = _core.Engine(camera._core(), _core_vision_config(self.config), self.backend,
-                                    camera.width, camera.height)
+                                    camera.width, camera.height, runs)
 
     # -- validation ----------------------------------------------------------------------------
     def _check_distance(self, d: Any, name: str = "distance_m") -> float:

@@ -138,6 +138,7 @@ class PortableVision final : public VisionEngine {
     std::int32_t sum[3];          ///< B, G, R sums
   };
   static constexpr int kMaxRegionStats = 384;
+  static constexpr int kMaxParts = 256;  ///< candidate parts of the target (core/src/parts.hpp)
 
  private:
   // stages (portable/*.cpp)
@@ -145,6 +146,8 @@ class PortableVision final : public VisionEngine {
   void edge_map(const ImageView& f, float threshold) noexcept;
   bool label_background(const ImageView& f, const LaserSpot& spot, float sx, float sy) noexcept;  // non-edge regions reaching the border
   void reject_shadows(const ImageView& f, std::int32_t seed_root, std::int32_t keep) noexcept;
+  bool looks_merged(std::int32_t root, int w, int h) noexcept;
+  void restrict_to_parts(int w, int h) noexcept;
   bool label_foreground(int w, int h) noexcept;   // runs of the opened foreground
   std::int32_t pick_target(int w, int h, float sx, float sy) noexcept;
   void measure_target(std::int32_t root, int w, int h, float distance_m, Measurement& m) noexcept;
@@ -170,6 +173,12 @@ class PortableVision final : public VisionEngine {
   std::int16_t* face_x0_ = nullptr;   // the face under the seed: first pixel per row ...
   std::int16_t* face_x1_ = nullptr;   // ... and last (x0 > x1: none)
   bool have_face_ = false;
+  bool grouped_ = false;              // the parts union of this frame is valid
+  bool seed_enclosed_ = false;        // the region under the seed reaches no frame border
+  void* parts_u_ = nullptr;           // the target's parts: union span per row (detail::Span) ...
+  void* parts_tmp_ = nullptr;         // ... a trial union
+  void* hull_pts_ = nullptr;          // convex hull points (detail::HullPt)
+  void* part_stats_ = nullptr;        // candidate parts (detail::PartStat)
   int prof_bins_ = 0;
 };
 

@@ -35,6 +35,11 @@ struct VisionConfig {
   float shadow_min_ratio = 0.15f;
   float shadow_max_ratio = 0.92f;
   float shadow_chroma_tolerance = 0.035f;
+  /// Rebuild the target from the parts (non-edge regions) touching the face under the seed while
+  /// their union stays nearly convex (solidity at least part_min_solidity): another object seen
+  /// beside or behind the target is not taken in (core/src/parts.hpp).
+  bool part_grouping = true;
+  float part_min_solidity = 0.9f;
   /// Measure the short axis on the face under the seed when it spans the target
   /// (face_short_extent): excludes top faces seen from above and shadows along the base.
   bool face_refinement = true;

@@ -10,6 +10,7 @@
 
 #include "cvs/vision.hpp"
 #include "../axes_refine.hpp"
+#include "../parts.hpp"
 
 namespace cvs {
 
@@ -29,6 +30,10 @@ class OpenCvVision final : public VisionEngine {
   bool have_target_ = false;
   std::vector<std::int16_t> face_x0_, face_x1_;  // the face under the seed, per row
   bool have_face_ = false;
+  std::vector<PortableVision::Run> part_runs_;    // non-edge runs, .parent = label
+  std::vector<detail::Span> parts_u_;             // the target's parts: span per row
+  std::vector<detail::HullPt> hull_pts_;
+  bool grouped_ = false, seed_enclosed_ = false;
 };
 
 namespace {
@@ -56,6 +61,8 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   m.distance_m = distance_m;
   have_target_ = false;
   have_face_ = false;
+  grouped_ = false;
+  seed_enclosed_ = false;
   if (f.data == nullptr || f.width < 8 || f.height < 8) { m.reason = Reason::InvalidFrame; return m; }
   if (!(distance_m >= cfg_.distance_min_m && distance_m <= cfg_.distance_max_m)) {
     m.reason = Reason::InvalidDistance;
@@ -147,6 +154,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
       if (best > 0) l = best;
     }
     const bool seed_enclosed = l > 0 && touches[static_cast<std::size_t>(l)] == 0;
+    seed_enclosed_ = seed_enclosed;
     if (l > 0) {
       const unsigned sides = touches[static_cast<std::size_t>(l)];
       const bool one_side = sides != 0 && (sides & (sides - 1)) == 0;
@@ -224,6 +232,36 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
         }
       }
     }
+    // the target's parts (the portable backend's grow_parts over the same runs)
+    grouped_ = cfg_.part_grouping && l > 0 && touches[static_cast<std::size_t>(l)] == 0;
+    if (grouped_) {
+      part_runs_.clear();
+      for (int y = 0; y < h; ++y) {
+        const int* lr = labels_.ptr<int>(y);
+        for (int x = 0; x < w;) {
+          if (lr[x] == 0) { ++x; continue; }
+          int x1 = x;
+          while (x1 + 1 < w && lr[x1 + 1] == lr[x]) ++x1;
+          PortableVision::Run r{};
+          r.x0 = static_cast<std::int16_t>(x);
+          r.x1 = static_cast<std::int16_t>(x1);
+          r.y = static_cast<std::int16_t>(y);
+          r.parent = lr[x];
+          part_runs_.push_back(r);
+          x = x1 + 1;
+        }
+      }
+      std::vector<std::int32_t> slots(static_cast<std::size_t>(n_bg), 0);
+      parts_u_.resize(static_cast<std::size_t>(h));
+      std::vector<detail::Span> tmp(static_cast<std::size_t>(h));
+      hull_pts_.resize(8u * static_cast<std::size_t>(h + 2));
+      std::vector<detail::PartStat> pst(PortableVision::kMaxParts);
+      detail::grow_parts(part_runs_.data(), static_cast<int>(part_runs_.size()), h, l,
+                         [&](std::int32_t p) { return touches[static_cast<std::size_t>(p)] == 0 && p != l; },
+                         [&](std::int32_t p) -> std::int32_t& { return slots[static_cast<std::size_t>(p)]; },
+                         parts_u_.data(), tmp.data(), hull_pts_.data(), pst.data(), PortableVision::kMaxParts,
+                         cfg_.part_min_solidity, detail::kPartAdjacencyPx);
+    }
     // the face under the seed, row by row (not when it is an object cut by the border)
     have_face_ = seed_enclosed;
     if (have_face_) {
@@ -249,6 +287,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   if (cfg_.open_radius_px > 0) cv::morphologyEx(fg_, fg_, cv::MORPH_OPEN, rect_kernel(cfg_.open_radius_px));
 
   // regions (8-connected) and the one under the seed
+  auto pick = [&]() {
   cv::connectedComponentsWithStats(fg_, labels_, stats_, centroids_, 8, CV_32S);
   int label = 0;
   const int ix = static_cast<int>(std::lround(m.seed_x)), iy = static_cast<int>(std::lround(m.seed_y));
@@ -269,6 +308,45 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
         const float d2 = dx * dx + dy * dy;
         if (d2 <= best) { best = d2; label = l[x]; }
       }
+    }
+  }
+  return label;
+  };
+  int label = pick();
+  if (label > 0 && grouped_) {
+    // merged with another object or with texture (the portable backend's looks_merged)?
+    std::vector<detail::Span> sp(static_cast<std::size_t>(h), detail::Span{1, 0});
+    int y0 = h, y1 = -1;
+    bool border = false;
+    for (int y = 0; y < h; ++y) {
+      const int* lr = labels_.ptr<int>(y);
+      for (int x = 0; x < w; ++x) {
+        if (lr[x] != label) continue;
+        detail::Span& s = sp[static_cast<std::size_t>(y)];
+        if (detail::span_empty(s)) s = detail::Span{static_cast<std::int16_t>(x), static_cast<std::int16_t>(x)};
+        else s.x1 = static_cast<std::int16_t>(x);
+        y0 = std::min(y0, y);
+        y1 = std::max(y1, y);
+        if (x == 0 || x == w - 1 || y == 0 || y == h - 1) border = true;
+      }
+    }
+    const bool merged = y1 >= 0 && ((border && seed_enclosed_) ||
+                                    detail::span_solidity(sp.data(), y0, y1, hull_pts_.data()) < detail::kMergedSolidity);
+    if (merged) {
+      const int b = detail::kPartBandPx;
+      for (int y = 0; y < h; ++y) {
+        int x0 = 32767, x1 = -1;
+        for (int yy = std::max(0, y - b); yy <= y + b && yy < h; ++yy) {
+          const detail::Span& s = parts_u_[static_cast<std::size_t>(yy)];
+          if (detail::span_empty(s)) continue;
+          x0 = std::min(x0, static_cast<int>(s.x0));
+          x1 = std::max(x1, static_cast<int>(s.x1));
+        }
+        std::uint8_t* row = fg_.ptr<std::uint8_t>(y);
+        for (int x = 0; x < w; ++x)
+          if (x1 < 0 || x < x0 - b || x > x1 + b) row[x] = 0;
+      }
+      label = pick();
     }
   }
   if (label == 0) { m.reason = Reason::NoRegion; return m; }

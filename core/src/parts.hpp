@@ -1,0 +1,169 @@
+// The target as the parts of one object, shared by both backends (internal header).
+//
+// The fill-based foreground joins everything that is not open background: a can and the box
+// behind it that touches it in the image become one region. The object under the laser is
+// rebuilt instead from the non-edge regions ("parts": a label, a cap, a body, a top face) that
+// touch the face under the spot: a part joins while the union stays nearly convex (its solidity,
+// area over convex-hull area, at least `min_solidity`). Another object seen beside or behind the
+// target makes an L or a step, which a single object's parts do not; a shadow, a cap or a label
+// band keeps the outline convex. The union is kept as one span per row, from which the
+// foreground is cut down to the target (the edge bands between and around the parts included).
+#pragma once
+#include <cstdint>
+
+namespace cvs::detail {
+
+constexpr int kPartAdjacencyPx = 10;      ///< parts closer than this touch (an edge band between them)
+constexpr int kPartBandPx = 4;            ///< the target reaches this far past its parts (its edge band)
+constexpr double kMergedSolidity = 0.85;  ///< a target region less convex than this holds more than one object
+
+struct Span {
+  std::int16_t x0, x1;  ///< x0 > x1: no pixel in the row
+};
+struct HullPt {
+  std::int32_t x, y;
+};
+struct PartStat {
+  std::int32_t part;
+  std::int32_t first_run, last_run;  ///< the runs of the part lie in [first_run, last_run]
+  std::int16_t x0, x1, y0, y1;       ///< bounding box
+  bool taken;
+};
+
+inline bool span_empty(const Span& s) { return s.x0 > s.x1; }
+
+/// Solidity of the union given as row spans over rows [y0, y1]: rows inside with no pixel (the
+/// edge band between two stacked parts) count as the union of their nearest non-empty rows.
+/// `pts` holds 4 (y1 - y0 + 2) points.
+inline double span_solidity(const Span* s, int y0, int y1, HullPt* pts) {
+  // filled area, and the extreme points of each pixel-row boundary (level L between rows L-1, L)
+  double area = 0.0;
+  int n = 0;
+  Span prev{1, 0};
+  for (int y = y0; y <= y1; ++y) {
+    Span cur = s[y];
+    if (span_empty(cur)) {
+      int k = y + 1;
+      while (k <= y1 && span_empty(s[k])) ++k;
+      const Span next = k <= y1 ? s[k] : prev;
+      cur.x0 = prev.x0 < next.x0 ? prev.x0 : next.x0;
+      cur.x1 = prev.x1 > next.x1 ? prev.x1 : next.x1;
+      if (span_empty(prev)) cur = next;
+    }
+    area += cur.x1 - cur.x0 + 1;
+    // level y: the boundary between the previous row and this one
+    const int xl = span_empty(prev) ? cur.x0 : (prev.x0 < cur.x0 ? prev.x0 : cur.x0);
+    const int xr = (span_empty(prev) ? cur.x1 : (prev.x1 > cur.x1 ? prev.x1 : cur.x1)) + 1;
+    pts[n++] = HullPt{xl, y};
+    pts[n++] = HullPt{xr, y};
+    prev = cur;
+  }
+  pts[n++] = HullPt{prev.x0, y1 + 1};
+  pts[n++] = HullPt{prev.x1 + 1, y1 + 1};
+  // Andrew's monotone chain over the points in (y, x) order (already sorted), hull after them
+  auto cross = [](const HullPt& o, const HullPt& a, const HullPt& b) {
+    return static_cast<double>(a.x - o.x) * (b.y - o.y) - static_cast<double>(a.y - o.y) * (b.x - o.x);
+  };
+  HullPt* hull = pts + n;
+  int k = 0;
+  for (int i = 0; i < n; ++i) {
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0) --k;
+    hull[k++] = pts[i];
+  }
+  for (int i = n - 2, t = k + 1; i >= 0; --i) {
+    while (k >= t && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0) --k;
+    hull[k++] = pts[i];
+  }
+  double a2 = 0.0;
+  for (int i = 0; i + 1 < k; ++i) a2 += static_cast<double>(hull[i].x) * hull[i + 1].y - static_cast<double>(hull[i + 1].x) * hull[i].y;
+  const double hull_area = 0.5 * (a2 < 0 ? -a2 : a2);
+  return hull_area > 0.0 ? area / hull_area : 1.0;
+}
+
+/// Grow the target from part `seed` over the runs (raster order; `.parent` is the part of each
+/// run). `eligible(p)` says whether part p may join (not background, not a shadow).
+/// `slot(p)` is an int32 lvalue per part, 0 on entry for every eligible part, 0 again on return.
+/// On return `u[y]` holds the union's span of each row. Returns the number of parts joined.
+/// Buffers: `tmp` h spans, `pts` 8 (h + 2) points, `stats` max_stats entries.
+template <class Run, class Eligible, class Slot>
+int grow_parts(const Run* runs, int n_runs, int h, std::int32_t seed, Eligible&& eligible, Slot&& slot, Span* u,
+               Span* tmp, HullPt* pts, PartStat* stats, int max_stats, double min_solidity, int adj) {
+  for (int y = 0; y < h; ++y) u[y] = Span{1, 0};
+  int uy0 = h, uy1 = -1, ux0 = 32767, ux1 = -1;
+  int n_stats = 0;
+  for (int i = 0; i < n_runs; ++i) {
+    const Run& r = runs[i];
+    const std::int32_t p = r.parent;
+    if (p == seed) {
+      Span& s = u[r.y];
+      if (span_empty(s)) s = Span{r.x0, r.x1};
+      else { if (r.x0 < s.x0) s.x0 = r.x0; if (r.x1 > s.x1) s.x1 = r.x1; }
+      if (r.y < uy0) uy0 = r.y;
+      if (r.y > uy1) uy1 = r.y;
+      if (r.x0 < ux0) ux0 = r.x0;
+      if (r.x1 > ux1) ux1 = r.x1;
+      continue;
+    }
+    if (!eligible(p)) continue;
+    std::int32_t& sl = slot(p);
+    if (sl == 0) {
+      if (n_stats >= max_stats) { sl = -1; continue; }
+      stats[n_stats] = PartStat{p, i, i, r.x0, r.x1, r.y, r.y, false};
+      sl = ++n_stats;
+    }
+    if (sl < 0) continue;
+    PartStat& st = stats[sl - 1];
+    st.last_run = i;
+    if (r.x0 < st.x0) st.x0 = r.x0;
+    if (r.x1 > st.x1) st.x1 = r.x1;
+    st.y1 = r.y;
+  }
+  for (int i = 0; i < n_runs; ++i) {  // reset the slots
+    const std::int32_t p = runs[i].parent;
+    if (p != seed && eligible(p)) slot(p) = 0;
+  }
+  if (uy1 < 0) return 0;
+  int joined = 0;
+  for (int pass = 0; pass < 8; ++pass) {
+    bool grew = false;
+    for (int k = 0; k < n_stats; ++k) {
+      PartStat& st = stats[k];
+      if (st.taken) continue;
+      if (st.x1 < ux0 - adj || st.x0 > ux1 + adj || st.y1 < uy0 - adj || st.y0 > uy1 + adj) continue;
+      // touching: a run of the part within adj of the union's span of a nearby row
+      bool touching = false;
+      for (int i = st.first_run; i <= st.last_run && !touching; ++i) {
+        const Run& r = runs[i];
+        if (r.parent != st.part) continue;
+        const int ya = r.y - adj < 0 ? 0 : r.y - adj, yb = r.y + adj >= h ? h - 1 : r.y + adj;
+        for (int y = ya; y <= yb; ++y) {
+          const Span& s = u[y];
+          if (!span_empty(s) && s.x0 - adj <= r.x1 && r.x0 <= s.x1 + adj) { touching = true; break; }
+        }
+      }
+      if (!touching) continue;
+      const int y0 = st.y0 < uy0 ? st.y0 : uy0, y1 = st.y1 > uy1 ? st.y1 : uy1;
+      for (int y = y0; y <= y1; ++y) tmp[y] = u[y];
+      for (int i = st.first_run; i <= st.last_run; ++i) {
+        const Run& r = runs[i];
+        if (r.parent != st.part) continue;
+        Span& s = tmp[r.y];
+        if (span_empty(s)) s = Span{r.x0, r.x1};
+        else { if (r.x0 < s.x0) s.x0 = r.x0; if (r.x1 > s.x1) s.x1 = r.x1; }
+      }
+      if (span_solidity(tmp, y0, y1, pts) < min_solidity) continue;
+      for (int y = y0; y <= y1; ++y) u[y] = tmp[y];
+      uy0 = y0;
+      uy1 = y1;
+      if (st.x0 < ux0) ux0 = st.x0;
+      if (st.x1 > ux1) ux1 = st.x1;
+      st.taken = true;
+      ++joined;
+      grew = true;
+    }
+    if (!grew) break;
+  }
+  return joined;
+}
+
+}  // namespace cvs::detail
