@@ -1,0 +1,110 @@
+"""The vision core's robustness stages on rendered 3-D scenes (cvs_embedded.sim), each checked
+against the same scene with the stage switched off, so that every test shows what the stage is for:
+the target's parts in clutter, the cast shadow and top face on plain scenes, and the distance
+consensus over the ten readings of a decision. Both backends must agree on all of it."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import cvs_embedded as cvs
+from cvs_embedded import sim
+from cvs_embedded.sim.trials import simulate_trial
+
+CAM = cvs.Camera()
+
+
+def _frames(name: str, distance: float, condition: str, seed: int, n: int = 2):
+    trial = simulate_trial(sim.get_object(name), distance, condition, seed=seed, n_frames=n, ultrasound=None)
+    return trial
+
+
+def _measure(vision: cvs.Vision, trial) -> list[cvs.Measurement]:
+    return [vision.measure(f.image, f.truth.distance_m) for f in trial.frames]
+
+
+# study seeds (cvs_embedded.sim.study.trial_seed(0, ...)) of scenes where another object touches
+# the target in the image
+CLUTTER = [("Light bulb box", 0.30, 1294443643), ("Lego element", 0.30, 2229290001)]
+
+
+@pytest.fixture(scope="module")
+def clutter_trials():
+    return {name: _frames(name, d, "clutter", seed, n=3) for name, d, seed in CLUTTER}
+
+
+@pytest.mark.parametrize("name", [c[0] for c in CLUTTER])
+def test_clutter_target_is_the_object_under_the_laser_not_its_neighbours(clutter_trials, name):
+    trial = clutter_trials[name]
+    grouped = _measure(cvs.Vision(CAM), trial)
+    filled = _measure(cvs.Vision(CAM, config={"vision": {"part_grouping": False}}), trial)
+    # (the laser spot is not always found in clutter: those frames seed at the image centre)
+    lit = [i for i, m in enumerate(grouped) if m.seed_source == "laser"]
+    assert len(lit) >= 2
+    for i in lit:
+        m, f, t = grouped[i], filled[i], trial.frames[i].truth
+        assert m.found and f.found
+        # the object itself: S and L within 10 % of its silhouette ...
+        assert m.short_m == pytest.approx(t.silhouette_short_m, rel=0.10)
+        assert m.long_m == pytest.approx(t.silhouette_long_m, rel=0.10)
+        # ... where the fill-based region took in the neighbour (more than half again as long)
+        assert f.long_m > 1.5 * t.silhouette_long_m
+
+
+@pytest.mark.parametrize("name", [c[0] for c in CLUTTER])
+def test_backends_agree_on_the_parts(clutter_trials, name):
+    a, b = cvs.Vision(CAM), cvs.Vision(CAM, backend="opencv")
+    for frame in clutter_trials[name].frames:
+        ma = a.measure(frame.image, frame.truth.distance_m)
+        mb = b.measure(frame.image, frame.truth.distance_m)
+        assert ma.found == mb.found and ma.reason == mb.reason
+        if not ma.found:
+            continue
+        np.testing.assert_array_equal(a.target_mask(), b.target_mask())
+        assert ma.short_px == pytest.approx(mb.short_px, abs=1e-3)
+        assert ma.long_px == pytest.approx(mb.long_px, abs=1e-3)
+
+
+def test_cast_shadow_and_square_outline_do_not_widen_a_cup():
+    # the Big cup 8 x 9 cm at 0.30 m casts a soft shadow beside its base; its nearly square
+    # outline gives its moments no orientation of their own
+    trial = _frames("Big cup", 0.30, "plain", seed=7)
+    ms = _measure(cvs.Vision(CAM), trial)
+    off = _measure(cvs.Vision(CAM, config={"vision": {"shadow_rejection": False, "face_refinement": False}}), trial)
+    for m in ms:
+        assert m.found
+        assert m.short_m == pytest.approx(0.080, rel=0.06)  # nominal S, with the round-object correction
+        assert abs(abs(m.angle_rad) - np.pi / 2) < np.radians(5)  # upright
+    assert np.median([m.short_m for m in off]) > np.median([m.short_m for m in ms])
+
+
+def test_top_face_of_a_flat_box_is_not_its_height():
+    # Pen box 1 (2.5 cm high, lying) seen from 8 cm above the table shows its top face too
+    trial = _frames("Pen box 1", 0.30, "plain", seed=3, n=4)
+    ms = _measure(cvs.Vision(CAM), trial)
+    off = _measure(cvs.Vision(CAM, config={"vision": {"face_refinement": False}}), trial)
+    for m, f in zip(ms, off):
+        assert m.found and f.found
+        assert abs(m.short_m - 0.025) < abs(f.short_m - 0.025)  # nearer the box's height
+        assert f.short_m > 0.028                                 # the outline: height + top face
+    assert str(cvs.select_grasp(float(np.median([m.short_m for m in ms])),
+                                float(np.median([m.long_m for m in ms])))) == "LM"
+
+
+def test_estimate_measures_misread_frames_at_the_agreed_distance():
+    # a tennis ball at 0.50 m: in most frames the wall behind answered the SRF04 first
+    trial = _frames("Tennis ball", 0.50, "plain", seed=11, n=10)
+    frames = [f.image for f in trial.frames]
+    true_d = [f.truth.distance_m for f in trial.frames]
+    readings = [d if i in (2, 6, 8) else 0.866 for i, d in enumerate(true_d)]
+    d = cvs.Vision(CAM).estimate(frames, readings)
+    assert str(d.grasp) == "TM"
+    assert d.short_m == pytest.approx(0.06, rel=0.1)
+    # every frame was measured at the three agreeing readings' median
+    agreed = float(np.median([readings[i] for i in (2, 6, 8)]))
+    assert all(m.distance_m == pytest.approx(agreed, abs=1e-6) or m.distance_m == pytest.approx(r, abs=1e-6)
+               for m, r in zip(d.measurements, readings))
+    assert sum(m.distance_m == pytest.approx(agreed, abs=1e-6) for m in d.measurements) >= 7
+    off = cvs.Vision(CAM, config={"vision": {"distance_consensus": False}}).estimate(frames, readings)
+    assert off.short_m > 1.5 * d.short_m  # sized at the wall's distance
+    assert str(off.grasp) != "TM"
