@@ -1155,6 +1155,62 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
 
   const float threshold = estimate_threshold(f);
   stage_mark(2);
+  attempt(f, spot, threshold, distance_m, m);
+  // Texture or noise raised the threshold over the object's own outline: its face leaked into the
+  // background and only the spot's halo (or nothing) is left. Once more at the threshold of the
+  // gradients on the face around the spot; the parts stage then keeps the texture out.
+  if (spot.found && (!m.found ? (m.reason == Reason::NoRegion || m.reason == Reason::RegionTooSmall)
+                              : is_spot_only(spot, m.long_px))) {
+    const float t2 = local_threshold(f, spot);
+    if (t2 < 0.7f * threshold) {
+      Measurement m2 = m;
+      m2.found = false;
+      m2.reason = Reason::None;
+      attempt(f, spot, t2, distance_m, m2);
+      if (m2.found && !is_spot_only(spot, m2.long_px)) {
+        m = m2;
+      } else if (m.found) {  // keep the first result, the mask with it
+        attempt(f, spot, threshold, distance_m, m);
+      } else {
+        target_root_ = -1;  // nothing, as the first time
+      }
+    }
+  }
+  return m;
+}
+
+float PortableVision::local_threshold(const ImageView& f, const LaserSpot& spot) noexcept {
+  const float tmin = cfg_.edge_threshold_min;
+  if (cfg_.edge_noise_factor <= 0.0f) return tmin;
+  const int cap = (max_w_ / kSampleColStep + 1) * (max_h_ / kSampleRowStep + 1);
+  int n = 0;
+  const std::ptrdiff_t cs = f.channel_stride;
+  for_each_local_sample(spot, f.width, f.height, [&](int x, int y) {
+    if (n >= cap) return;
+    std::int32_t m2 = 0;
+    for (int c = 0; c < 3; ++c) {
+      auto px = [&](int xx, int yy) { return static_cast<int>(f.pixel(xx, yy)[c * cs]); };
+      const int gx = (px(x + 1, y - 1) - px(x - 1, y - 1)) + 2 * (px(x + 1, y) - px(x - 1, y)) +
+                     (px(x + 1, y + 1) - px(x - 1, y + 1));
+      const int gy = (px(x - 1, y + 1) + 2 * px(x, y + 1) + px(x + 1, y + 1)) -
+                     (px(x - 1, y - 1) + 2 * px(x, y - 1) + px(x + 1, y - 1));
+      m2 += gx * gx + gy * gy;
+    }
+    hist_[n++] = static_cast<std::uint32_t>(m2);
+  });
+  if (n < 16) return tmin;
+  std::nth_element(hist_, hist_ + n / 2, hist_ + n);
+  const float t = cfg_.edge_noise_factor * std::sqrt(static_cast<float>(hist_[n / 2]));
+  return t > tmin ? t : tmin;
+}
+
+void PortableVision::attempt(const ImageView& f, const LaserSpot& spot, float threshold, float distance_m,
+                             Measurement& m) noexcept {
+  target_root_ = -1;
+  n_runs_ = 0;
+  have_face_ = false;
+  grouped_ = false;
+  seed_enclosed_ = false;
   m.edge_threshold = threshold;
   edge_map(f, threshold);
   stage_mark(3);
@@ -1165,7 +1221,7 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
   if (!background_ok || !foreground_ok) {
     m.reason = Reason::TooComplex;
     n_runs_ = 0;
-    return m;
+    return;
   }
   std::int32_t root = pick_target(f.width, f.height, m.seed_x, m.seed_y);
   if (root >= 0 && grouped_ && looks_merged(root, f.width, f.height)) {
@@ -1174,16 +1230,15 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
     if (!label_foreground(f.width, f.height)) {
       m.reason = Reason::TooComplex;
       n_runs_ = 0;
-      return m;
+      return;
     }
     root = pick_target(f.width, f.height, m.seed_x, m.seed_y);
   }
-  if (root < 0) { m.reason = Reason::NoRegion; return m; }
+  if (root < 0) { m.reason = Reason::NoRegion; return; }
   stage_mark(6);
   measure_target(root, f.width, f.height, distance_m, m);
   stage_mark(7);
   if (m.found) target_root_ = root;
-  return m;
 }
 
 bool PortableVision::target_mask(std::uint8_t* out, int width, int height, std::ptrdiff_t stride) const noexcept {

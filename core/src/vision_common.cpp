@@ -194,6 +194,10 @@ bool looks_like_shadow(const VisionConfig& cfg, const float region[3], const flo
   return true;
 }
 
+bool is_spot_only(const LaserSpot& spot, float long_px) noexcept {
+  return spot.found && long_px <= 2.0f * laser_spot_radius(spot) + 6.0f;
+}
+
 float laser_spot_radius(const LaserSpot& spot) noexcept {
   if (!spot.found) return 0.0f;
   // The spot's outline (the steep flank of its bright core and halo) reaches about twice the

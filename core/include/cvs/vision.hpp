@@ -66,6 +66,34 @@ void profile_range(float* d, int nb, float fraction, bool cut_plateaus, int& lo,
 double face_short_extent(const std::int16_t* face_x0, const std::int16_t* face_x1, int h, double mx, double my,
                          double ux, double uy, double long_px, double short_px, double band_v) noexcept;
 
+/// The sample points of the local edge threshold around the laser spot: every second pixel of
+/// every second row in the ring from laser_spot_radius + 3 to laser_spot_radius + 19 px, inside
+/// the frame's interior. Calls fn(x, y) for each; returns how many.
+template <class Fn>
+int for_each_local_sample(const LaserSpot& spot, int w, int h, Fn&& fn) noexcept {
+  const float r0 = laser_spot_radius(spot) + 3.0f, r1 = r0 + 16.0f;
+  const int cx = static_cast<int>(spot.x + 0.5f), cy = static_cast<int>(spot.y + 0.5f);
+  const int R = static_cast<int>(r1);
+  int n = 0;
+  for (int dy = -R; dy <= R; dy += 2) {
+    const int y = cy + dy;
+    if (y < 1 || y >= h - 1) continue;
+    for (int dx = -R; dx <= R; dx += 2) {
+      const int x = cx + dx;
+      if (x < 1 || x >= w - 1) continue;
+      const float d2 = static_cast<float>(dx * dx + dy * dy);
+      if (d2 < r0 * r0 || d2 > r1 * r1) continue;
+      fn(x, y);
+      ++n;
+    }
+  }
+  return n;
+}
+
+/// The target found is only the laser spot's own outline (its halo closed on itself): the edges
+/// around the object were too weak for the threshold, and its face leaked into the background.
+bool is_spot_only(const LaserSpot& spot, float long_px) noexcept;
+
 /// Whether a region of mean colour `region` (B, G, R) beside ground of colour `ground` looks like
 /// the object's cast shadow on that ground: the same chromaticity, darker by a factor in
 /// [shadow_min_ratio, shadow_max_ratio] (a shadow takes away light, not colour; a power-law
@@ -147,6 +175,8 @@ class PortableVision final : public VisionEngine {
   bool label_background(const ImageView& f, const LaserSpot& spot, float sx, float sy) noexcept;  // non-edge regions reaching the border
   void reject_shadows(const ImageView& f, std::int32_t seed_root, std::int32_t keep) noexcept;
   bool looks_merged(std::int32_t root, int w, int h) noexcept;
+  void attempt(const ImageView& f, const LaserSpot& spot, float threshold, float distance_m, Measurement& m) noexcept;
+  float local_threshold(const ImageView& f, const LaserSpot& spot) noexcept;
   void restrict_to_parts(int w, int h) noexcept;
   bool label_foreground(int w, int h) noexcept;   // runs of the opened foreground
   std::int32_t pick_target(int w, int h, float sx, float sy) noexcept;

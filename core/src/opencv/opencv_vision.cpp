@@ -112,6 +112,11 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
       threshold = std::max(threshold, cfg_.edge_noise_factor * std::sqrt(samples[samples.size() / 2]));
     }
   }
+  auto attempt = [&](float threshold, Measurement m) -> Measurement {
+  have_target_ = false;
+  have_face_ = false;
+  grouped_ = false;
+  seed_enclosed_ = false;
   m.edge_threshold = threshold;
   const double t2 = static_cast<double>(static_cast<std::int64_t>(static_cast<double>(threshold) * threshold));
   cv::threshold(mag2_, edges_, t2, 1.0, cv::THRESH_BINARY);
@@ -586,6 +591,31 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   m.short_m *= m.depth_factor;
   have_target_ = true;
   return m;
+  };
+  const Measurement first = attempt(threshold, m);
+  // the portable backend's retry at the threshold of the face around the spot
+  if (spot.found && (!first.found ? (first.reason == Reason::NoRegion || first.reason == Reason::RegionTooSmall)
+                                  : is_spot_only(spot, first.long_px))) {
+    float t_local = cfg_.edge_threshold_min;
+    if (cfg_.edge_noise_factor > 0.0f) {
+      std::vector<float> samples;
+      for_each_local_sample(spot, w, h, [&](int x, int y) { samples.push_back(mag2_.at<float>(y, x)); });
+      if (samples.size() >= 16) {
+        std::nth_element(samples.begin(), samples.begin() + samples.size() / 2, samples.end());
+        t_local = std::max(t_local, cfg_.edge_noise_factor * std::sqrt(samples[samples.size() / 2]));
+      }
+    }
+    if (t_local < 0.7f * threshold) {
+      Measurement m2 = first;
+      m2.found = false;
+      m2.reason = Reason::None;
+      m2 = attempt(t_local, m2);
+      if (m2.found && !is_spot_only(spot, m2.long_px)) return m2;
+      if (first.found) return attempt(threshold, m);
+      have_target_ = false;
+    }
+  }
+  return first;
 }
 
 bool OpenCvVision::target_mask(std::uint8_t* out, int width, int height, std::ptrdiff_t stride) const noexcept {
