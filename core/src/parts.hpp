@@ -16,7 +16,6 @@ namespace cvs::detail {
 constexpr int kPartAdjacencyPx = 10;      ///< parts closer than this touch (an edge band between them)
 constexpr int kPartBandPx = 4;            ///< the target reaches this far past its parts (its edge band)
 constexpr double kMergedSolidity = 0.85;  ///< a target region less convex than this holds more than one object
-constexpr double kMinPartFraction = 0.02;  ///< a part smaller than this fraction of the union is texture, not a part
 
 struct Span {
   std::int16_t x0, x1;  ///< x0 > x1: no pixel in the row
@@ -28,7 +27,6 @@ struct PartStat {
   std::int32_t part;
   std::int32_t first_run, last_run;  ///< the runs of the part lie in [first_run, last_run]
   std::int16_t x0, x1, y0, y1;       ///< bounding box
-  std::int32_t area;
   bool taken;
 };
 
@@ -83,8 +81,7 @@ inline double span_solidity(const Span* s, int y0, int y1, HullPt* pts) {
 }
 
 /// Grow the target from part `seed` over the runs (raster order; `.parent` is the part of each
-/// run). `eligible(p)` says whether part p may join (not background, not a shadow); a part
-/// smaller than kMinPartFraction of the union so far does not (texture cells, specks).
+/// run). `eligible(p)` says whether part p may join (not background, not a shadow).
 /// `slot(p)` is an int32 lvalue per part, 0 on entry for every eligible part, 0 again on return.
 /// On return `u[y]` holds the union's span of each row. Returns the number of parts joined.
 /// Buffers: `tmp` h spans, `pts` 8 (h + 2) points, `stats` max_stats entries.
@@ -111,7 +108,7 @@ int grow_parts(const Run* runs, int n_runs, int h, std::int32_t seed, Eligible&&
     std::int32_t& sl = slot(p);
     if (sl == 0) {
       if (n_stats >= max_stats) { sl = -1; continue; }
-      stats[n_stats] = PartStat{p, i, i, r.x0, r.x1, r.y, r.y, 0, false};
+      stats[n_stats] = PartStat{p, i, i, r.x0, r.x1, r.y, r.y, false};
       sl = ++n_stats;
     }
     if (sl < 0) continue;
@@ -120,23 +117,18 @@ int grow_parts(const Run* runs, int n_runs, int h, std::int32_t seed, Eligible&&
     if (r.x0 < st.x0) st.x0 = r.x0;
     if (r.x1 > st.x1) st.x1 = r.x1;
     st.y1 = r.y;
-    st.area += r.x1 - r.x0 + 1;
   }
   for (int i = 0; i < n_runs; ++i) {  // reset the slots
     const std::int32_t p = runs[i].parent;
     if (p != seed && eligible(p)) slot(p) = 0;
   }
   if (uy1 < 0) return 0;
-  long u_area = 0;
-  for (int i = 0; i < n_runs; ++i) if (runs[i].parent == seed) u_area += runs[i].x1 - runs[i].x0 + 1;
   int joined = 0;
   for (int pass = 0; pass < 8; ++pass) {
     bool grew = false;
     for (int k = 0; k < n_stats; ++k) {
       PartStat& st = stats[k];
       if (st.taken) continue;
-      // a texture cell or a speck beside the object is not one of its parts (a cap, a label, a face is)
-      if (st.area < kMinPartFraction * static_cast<double>(u_area)) continue;
       if (st.x1 < ux0 - adj || st.x0 > ux1 + adj || st.y1 < uy0 - adj || st.y0 > uy1 + adj) continue;
       // touching: a run of the part within adj of the union's span of a nearby row
       bool touching = false;
@@ -166,7 +158,6 @@ int grow_parts(const Run* runs, int n_runs, int h, std::int32_t seed, Eligible&&
       if (st.x0 < ux0) ux0 = st.x0;
       if (st.x1 > ux1) ux1 = st.x1;
       st.taken = true;
-      u_area += st.area;
       ++joined;
       grew = true;
     }
