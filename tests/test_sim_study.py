@@ -87,7 +87,8 @@ def test_end_to_end_small_study_through_the_vision_api(tmp_path):
     pytest.importorskip("cvs_embedded._core")
     from cvs_embedded.sim.study import run_study
 
-    cfg = StudyConfig(trials=1, distances=(0.30,), only=("Pen box 2", "Plastic box"), n_frames=4, ss=2)
+    cfg = StudyConfig(trials=1, distances=(0.30,), only=("Pen box 2", "Plastic box"), n_frames=4, ss=2,
+                      srf04_offset_m=0.0)
     rs = run_study(cfg, progress=False)
     assert [r.object for r in rs] == ["Pen box 2", "Plastic box"]
     for r in rs:
@@ -119,10 +120,11 @@ def test_cli_runs_a_tiny_study(tmp_path, capsys):
     from cvs_embedded.cli import main
 
     code = main(["evaluate", "--trials", "1", "--distances", "0.3", "--only", "pen-box-2", "--frames", "3",
-                 "--jpeg", "80", "--out", str(tmp_path / "ev"), "--no-progress"])
+                 "--jpeg", "80", "--srf04-offset", "0.015", "--out", str(tmp_path / "ev"), "--no-progress"])
     assert code == 0
     out = capsys.readouterr().out
     assert "paper (Dosen 2010)" in out and "Pen box 2" in out and "JPEG quality 80" in out
+    assert "SRF04 offset +1.50 cm subtracted" in out
     assert (tmp_path / "ev" / "results.json").exists()
     code = main(["evaluate", "--only", "rubber-1", "--objects", "extra", "--out", str(tmp_path / "x")])
     assert code == 2
@@ -143,3 +145,23 @@ def test_failure_causes_are_attributed_in_order():
     assert failure_cause(replace(base, truth="PL", pred="PM", silhouette_short_m=0.087)) == "perspective (silhouette)"
     assert failure_cause(replace(base, seed_sources={"centre": 8, "laser": 2})) == "laser spot not used"
     assert failure_cause(base) == "segmentation"
+
+
+def test_srf04_calibration_on_a_flat_plate_removes_the_walk_error():
+    from cvs_embedded.sim.study import CALIBRATION_PLATE, calibrate_srf04, calibrated
+    from cvs_embedded.sim.trials import simulate_trial
+    from cvs_embedded.sim.ultrasound import SRF04
+
+    off = calibrate_srf04(seed=0)
+    # the echo's rise to the threshold makes the raw reading long by a centimetre or two
+    assert 0.005 < off < 0.04
+    trial = simulate_trial(CALIBRATION_PLATE, 0.45, "plain", seed=99, n_frames=10, ultrasound=SRF04(), ss=1)
+    raw = np.array([f.distance_m - f.truth.distance_m for f in trial.frames if f.distance_m is not None])
+    assert len(raw) >= 8
+    assert abs(np.median(raw - off)) < abs(np.median(raw))
+    assert abs(np.median(raw - off)) < 0.008
+    # the study calibrates only when it uses the SRF04 and is given no offset
+    assert calibrated(StudyConfig(srf04_offset_m=0.01)).srf04_offset_m == 0.01
+    assert calibrated(StudyConfig(ultrasound="ideal")).srf04_offset_m is None
+    with pytest.raises(ValueError, match="srf04_offset_m"):
+        StudyConfig(srf04_offset_m=0.5)

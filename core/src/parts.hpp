@@ -4,9 +4,10 @@
 // behind it that touches it in the image become one region. The object under the laser is
 // rebuilt instead from the non-edge regions ("parts": a label, a cap, a body, a top face) that
 // touch the face under the spot: a part joins while the union stays nearly convex (its solidity,
-// area over convex-hull area, at least `min_solidity`). Another object seen beside or behind the
-// target makes an L or a step, which a single object's parts do not; a shadow, a cap or a label
-// band keeps the outline convex. The union is kept as one span per row, from which the
+// area over convex-hull area, at least `min_solidity`) and the part lies within the union's
+// columns or its rows. Another object seen beside or behind the target makes an L or a step, or
+// overhangs the target's corner, which a single object's parts do not; a shadow, a cap or a
+// label band keeps the outline convex. The union is kept as one span per row, from which the
 // foreground is cut down to the target (the edge bands between and around the parts included).
 #pragma once
 #include <cstdint>
@@ -16,6 +17,8 @@ namespace cvs::detail {
 constexpr int kPartAdjacencyPx = 10;      ///< parts closer than this touch (an edge band between them)
 constexpr int kPartBandPx = 4;            ///< the target reaches this far past its parts (its edge band)
 constexpr double kMergedSolidity = 0.85;  ///< a target region less convex than this holds more than one object
+constexpr double kMergedOutside = 1.0;    ///< ... or one with this much of it outside the parts' spans
+constexpr double kMinFaceFraction = 0.04; ///< a face under the laser smaller than this is no base to grow from
 
 struct Span {
   std::int16_t x0, x1;  ///< x0 > x1: no pixel in the row
@@ -31,6 +34,29 @@ struct PartStat {
 };
 
 inline bool span_empty(const Span& s) { return s.x0 > s.x1; }
+
+/// The span of row y widened by the edge band: the union of the spans of rows y - b .. y + b,
+/// b px wider on each side; x0 > x1 when none.
+inline void band_span(const Span* u, int h, int y, int b, int& x0, int& x1) {
+  x0 = 32767;
+  x1 = -1;
+  for (int yy = y - b < 0 ? 0 : y - b; yy <= y + b && yy < h; ++yy) {
+    if (span_empty(u[yy])) continue;
+    if (u[yy].x0 < x0) x0 = u[yy].x0;
+    if (u[yy].x1 > x1) x1 = u[yy].x1;
+  }
+  if (x1 >= 0) { x0 -= b; x1 += b; }
+}
+
+/// Whether the region under the seed holds more than the object: it reaches the frame border
+/// from a face that does not (texture joined up to the border), or, grown from a face worth the
+/// name, it is far from convex (another object beside or behind) or much of it lies outside the
+/// parts' spans (an object behind, past the target's corner).
+inline bool merged_region(bool border_from_enclosed, double solidity, long area, long outside, long face_area) {
+  if (border_from_enclosed) return true;
+  if (static_cast<double>(face_area) < kMinFaceFraction * static_cast<double>(area)) return false;
+  return solidity < kMergedSolidity || static_cast<double>(outside) > kMergedOutside * static_cast<double>(area);
+}
 
 /// Solidity of the union given as row spans over rows [y0, y1]: rows inside with no pixel (the
 /// edge band between two stacked parts) count as the union of their nearest non-empty rows.
@@ -130,6 +156,16 @@ int grow_parts(const Run* runs, int n_runs, int h, std::int32_t seed, Eligible&&
       PartStat& st = stats[k];
       if (st.taken) continue;
       if (st.x1 < ux0 - adj || st.x0 > ux1 + adj || st.y1 < uy0 - adj || st.y0 > uy1 + adj) continue;
+      // A part lies within the union's columns (a cap, a label band, a top face above or below) or
+      // within its rows (the sides of a box beside a stripe); a part that overhangs both ways is
+      // another object behind the target, seen past its corner.
+      {
+        const int tx = (ux1 - ux0 + 1) * 3 / 20 > 6 ? (ux1 - ux0 + 1) * 3 / 20 : 6;
+        const int ty = (uy1 - uy0 + 1) * 3 / 20 > 6 ? (uy1 - uy0 + 1) * 3 / 20 : 6;
+        const bool in_cols = st.x0 >= ux0 - tx && st.x1 <= ux1 + tx;
+        const bool in_rows = st.y0 >= uy0 - ty && st.y1 <= uy1 + ty;
+        if (!in_cols && !in_rows) continue;
+      }
       // touching: a run of the part within adj of the union's span of a nearby row
       bool touching = false;
       for (int i = st.first_run; i <= st.last_run && !touching; ++i) {

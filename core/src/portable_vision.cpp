@@ -36,7 +36,6 @@ constexpr int kSampleRowStep = 8;  // threshold estimate: every 8th row ...
 constexpr int kSampleColStep = 4;  // ... and every 4th pixel
 constexpr std::uint64_t kOnes = ~std::uint64_t{0};
 constexpr double kPi = 3.14159265358979323846;
-using detail::kMergedSolidity;
 using detail::kPartAdjacencyPx;
 using detail::kPartBandPx;
 
@@ -638,6 +637,7 @@ bool PortableVision::label_background(const ImageView& f, const LaserSpot& spot,
   // the face under the seed, row by row (not when it is an object cut by the border)
   have_face_ = seed_root >= 0 && runs_[seed_root].sides == 0;
   seed_enclosed_ = have_face_;
+  seed_area_ = seed_root >= 0 ? runs_[seed_root].area : 0;
   if (have_face_) {
     for (int y = 0; y < h; ++y) { face_x0_[y] = 32767; face_x1_[y] = -1; }
     for (std::int32_t i = 0; i < n_runs_; ++i) {
@@ -764,18 +764,11 @@ void PortableVision::reject_shadows(const ImageView& f, std::int32_t seed_root, 
 /// kPartBandPx), widened by kPartBandPx on both sides (the edge band around and between them).
 void PortableVision::restrict_to_parts(int w, int h) noexcept {
   const auto* u = static_cast<const detail::Span*>(parts_u_);
-  const int b = kPartBandPx;
   for (int y = 0; y < h; ++y) {
-    int x0 = 32767, x1 = -1;
-    for (int yy = y - b < 0 ? 0 : y - b; yy <= y + b && yy < h; ++yy) {
-      if (detail::span_empty(u[yy])) continue;
-      x0 = std::min(x0, static_cast<int>(u[yy].x0));
-      x1 = std::max(x1, static_cast<int>(u[yy].x1));
-    }
+    int x0, x1;
+    detail::band_span(u, h, y, kPartBandPx, x0, x1);
     std::uint64_t* row = work_a_ + static_cast<std::size_t>(y) * cur_words_;
     if (x1 < 0) { for (int i = 0; i < cur_words_; ++i) row[i] = 0; continue; }
-    x0 -= b;
-    x1 += b;
     if (x0 > 0) clear_bits(row, 0, x0 - 1);
     if (x1 < w - 1) clear_bits(row, x1 + 1, w - 1);
   }
@@ -800,8 +793,20 @@ bool PortableVision::looks_merged(std::int32_t root, int w, int h) noexcept {
     if (r.x0 == 0 || r.x1 == w - 1 || r.y == 0 || r.y == h - 1) border = true;
   }
   if (y1 < 0) return false;
-  if (border && seed_enclosed_) return true;
-  return detail::span_solidity(sp, y0, y1, static_cast<detail::HullPt*>(hull_pts_)) < kMergedSolidity;
+  // the region's pixels outside the parts' spans (widened by the band)
+  const auto* u = static_cast<const detail::Span*>(parts_u_);
+  long area = 0, outside = 0;
+  for (std::int32_t i = 0; i < n_runs_; ++i) {
+    const Run& r = runs_[i];
+    if (r.parent != root) continue;
+    area += r.x1 - r.x0 + 1;
+    int a, b;
+    detail::band_span(u, h, r.y, kPartBandPx, a, b);
+    const int in0 = std::max(a, static_cast<int>(r.x0)), in1 = std::min(b, static_cast<int>(r.x1));
+    outside += (r.x1 - r.x0 + 1) - (in1 >= in0 ? in1 - in0 + 1 : 0);
+  }
+  const double solidity = detail::span_solidity(sp, y0, y1, static_cast<detail::HullPt*>(hull_pts_));
+  return detail::merged_region(border && seed_enclosed_, solidity, area, outside, seed_area_);
 }
 
 bool PortableVision::label_foreground(int w, int h) noexcept {
@@ -1211,6 +1216,7 @@ void PortableVision::attempt(const ImageView& f, const LaserSpot& spot, float th
   have_face_ = false;
   grouped_ = false;
   seed_enclosed_ = false;
+  seed_area_ = 0;
   m.edge_threshold = threshold;
   edge_map(f, threshold);
   stage_mark(3);

@@ -34,6 +34,7 @@ class OpenCvVision final : public VisionEngine {
   std::vector<detail::Span> parts_u_;             // the target's parts: span per row
   std::vector<detail::HullPt> hull_pts_;
   bool grouped_ = false, seed_enclosed_ = false;
+  long seed_area_ = 0;
 };
 
 namespace {
@@ -117,6 +118,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   have_face_ = false;
   grouped_ = false;
   seed_enclosed_ = false;
+  seed_area_ = 0;
   m.edge_threshold = threshold;
   const double t2 = static_cast<double>(static_cast<std::int64_t>(static_cast<double>(threshold) * threshold));
   cv::threshold(mag2_, edges_, t2, 1.0, cv::THRESH_BINARY);
@@ -160,6 +162,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     }
     const bool seed_enclosed = l > 0 && touches[static_cast<std::size_t>(l)] == 0;
     seed_enclosed_ = seed_enclosed;
+    seed_area_ = l > 0 ? stats_.at<int>(l, cv::CC_STAT_AREA) : 0;
     if (l > 0) {
       const unsigned sides = touches[static_cast<std::size_t>(l)];
       const bool one_side = sides != 0 && (sides & (sides - 1)) == 0;
@@ -335,21 +338,29 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
         if (x == 0 || x == w - 1 || y == 0 || y == h - 1) border = true;
       }
     }
-    const bool merged = y1 >= 0 && ((border && seed_enclosed_) ||
-                                    detail::span_solidity(sp.data(), y0, y1, hull_pts_.data()) < detail::kMergedSolidity);
-    if (merged) {
-      const int b = detail::kPartBandPx;
-      for (int y = 0; y < h; ++y) {
-        int x0 = 32767, x1 = -1;
-        for (int yy = std::max(0, y - b); yy <= y + b && yy < h; ++yy) {
-          const detail::Span& s = parts_u_[static_cast<std::size_t>(yy)];
-          if (detail::span_empty(s)) continue;
-          x0 = std::min(x0, static_cast<int>(s.x0));
-          x1 = std::max(x1, static_cast<int>(s.x1));
+    bool merged = false;
+    if (y1 >= 0) {
+      long area = 0, outside = 0;
+      for (int y = y0; y <= y1; ++y) {
+        int a, b;
+        detail::band_span(parts_u_.data(), h, y, detail::kPartBandPx, a, b);
+        const int* lr = labels_.ptr<int>(y);
+        for (int x = 0; x < w; ++x) {
+          if (lr[x] != label) continue;
+          ++area;
+          if (x < a || x > b) ++outside;
         }
+      }
+      merged = detail::merged_region(border && seed_enclosed_, detail::span_solidity(sp.data(), y0, y1, hull_pts_.data()),
+                                     area, outside, seed_area_);
+    }
+    if (merged) {
+      for (int y = 0; y < h; ++y) {
+        int x0, x1;
+        detail::band_span(parts_u_.data(), h, y, detail::kPartBandPx, x0, x1);
         std::uint8_t* row = fg_.ptr<std::uint8_t>(y);
         for (int x = 0; x < w; ++x)
-          if (x1 < 0 || x < x0 - b || x > x1 + b) row[x] = 0;
+          if (x1 < 0 || x < x0 || x > x1) row[x] = 0;
       }
       label = pick();
     }

@@ -70,6 +70,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="comma-separated object names or keys to restrict the study to (e.g. pen,rubber-1)")
     p.add_argument("--ultrasound", choices=("srf04", "ideal"), default="srf04",
                    help="simulated SRF04 readings or the ideal distance (default srf04)")
+    p.add_argument("--srf04-offset", type=float, default=None, metavar="METRES",
+                   help="subtract this from every SRF04 reading (default: calibrate the simulated ranger on a "
+                        "flat plate first, as a lab would; 0 = raw readings)")
     p.add_argument("--jpeg", type=int, metavar="QUALITY", help="JPEG-compress every frame at this quality (5-100)")
     p.add_argument("--frames", type=_positive_int, default=10, help="frames per trial (default 10, as in the paper)")
     p.add_argument("--backend", choices=("portable", "opencv"), default="portable", help="vision backend")
@@ -85,7 +88,7 @@ def run(args: argparse.Namespace) -> int:
         from .. import _core  # noqa: F401
     except ImportError as exc:
         raise CliError(f"the compiled vision extension is not available ({exc}); install the package with pip") from None
-    from ..sim.study import StudyConfig, format_report, run_study, summarise, write_outputs
+    from ..sim.study import StudyConfig, calibrated, format_report, run_study, summarise, write_outputs
 
     jobs = args.jobs if args.jobs > 0 else (os.cpu_count() or 1)
     if args.jobs < 0:
@@ -93,13 +96,15 @@ def run(args: argparse.Namespace) -> int:
     cfg = StudyConfig(trials=args.trials, conditions=tuple(args.conditions), distances=tuple(args.distances),
                       objects=args.objects, ultrasound=args.ultrasound, seed=args.seed, n_frames=args.frames,
                       jobs=jobs, backend=args.backend,
-                      only=tuple(t.strip() for t in args.only.split(",") if t.strip()), jpeg_quality=args.jpeg)
+                      only=tuple(t.strip() for t in args.only.split(",") if t.strip()), jpeg_quality=args.jpeg,
+                      srf04_offset_m=args.srf04_offset)
     if not cfg.object_list():
         raise CliError(f"--only {args.only!r} selects none of the {args.objects} objects")
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise CliError(f"--out {out} exists and is not a directory")
     t0 = time.monotonic()
+    cfg = calibrated(cfg)
     results = run_study(cfg, progress=not args.no_progress)
     elapsed = time.monotonic() - t0
     summary = summarise(results, cfg)

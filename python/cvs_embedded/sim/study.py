@@ -24,7 +24,7 @@ import os
 import sys
 import time
 from collections import Counter
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, Callable, Iterable, Sequence
 
@@ -78,6 +78,10 @@ class StudyConfig:
     ss: int = 3
     only: tuple[str, ...] = ()         # restrict to these object names (empty: all of ``objects``)
     jpeg_quality: int | None = None    # compress every frame as JPEG of this quality (webcam MJPEG)
+    # The SRF04 reads long by its walk error (the echo's rise to the threshold). A lab calibrates
+    # the ranger against a flat plate before the experiment and subtracts the offset it finds:
+    # None = calibrate (calibrate_srf04), a number = that offset [m], 0 = raw readings.
+    srf04_offset_m: float | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.trials, bool) or not isinstance(self.trials, int) or self.trials < 1:
@@ -103,6 +107,11 @@ class StudyConfig:
         if self.backend not in ("portable", "opencv"):
             raise ValueError(f"backend must be 'portable' or 'opencv', got {self.backend!r}")
 
+        if self.srf04_offset_m is not None and not (isinstance(self.srf04_offset_m, (int, float))
+                                                    and math.isfinite(self.srf04_offset_m)
+                                                    and -0.2 <= self.srf04_offset_m <= 0.2):
+            raise ValueError(f"srf04_offset_m must be None (calibrate) or a number of metres in [-0.2, 0.2], "
+                             f"got {self.srf04_offset_m!r}")
         if self.jpeg_quality is not None and not 5 <= self.jpeg_quality <= 100:
             raise ValueError(f"jpeg_quality must be in [5, 100], got {self.jpeg_quality!r}")
         names = {o.name.lower() for o in all_objects()} | {o.key for o in all_objects()}
@@ -188,12 +197,38 @@ def trial_seed(seed: int, obj_index: int, dist_index: int, condition: str, k: in
     return int(np.random.SeedSequence([seed, obj_index, dist_index, ci, k]).generate_state(1)[0])
 
 
-def evaluate_trial(trial: Trial, backend: str, seed: int, k: int) -> TrialResult:
-    """Run the vision system on one simulated trial."""
+CALIBRATION_PLATE = ObjectSpec("Calibration plate", "PL", 0.20, 0.30, "box", 0.02, (0.6, 0.6, 0.6),
+                               source="calibration")
+
+
+def calibrate_srf04(seed: int = 0, distances: Sequence[float] = (0.30, 0.40, 0.50), n_frames: int = 20) -> float:
+    """The SRF04's offset as a lab measures it: readings of a flat plate (20 x 30 cm, square to
+    the beam) at known distances, minus those distances; the median [m]."""
+    diffs = []
+    for i, d in enumerate(distances):
+        trial = simulate_trial(CALIBRATION_PLATE, float(d), "plain", seed=int(seed) * 1000 + i, n_frames=n_frames,
+                               ultrasound=SRF04(), ss=1)
+        diffs += [f.distance_m - f.truth.distance_m for f in trial.frames if f.distance_m is not None]
+    if not diffs:
+        raise RuntimeError("the simulated SRF04 returned no echo from the calibration plate")
+    return float(np.median(diffs))
+
+
+def calibrated(cfg: StudyConfig) -> StudyConfig:
+    """``cfg`` with the SRF04 offset measured (calibrate_srf04) when it uses the SRF04 and gives none."""
+    if cfg.ultrasound == "srf04" and cfg.srf04_offset_m is None:
+        return replace(cfg, srf04_offset_m=calibrate_srf04(cfg.seed))
+    return cfg
+
+
+def evaluate_trial(trial: Trial, backend: str, seed: int, k: int, offset_m: float = 0.0) -> TrialResult:
+    """Run the vision system on one simulated trial (readings minus the ranger's calibrated
+    ``offset_m``)."""
     v = _vision(backend)
     keep = [i for i, f in enumerate(trial.frames) if f.distance_m is not None]
     if keep:
-        dec = v.estimate([trial.frames[i].image for i in keep], [trial.frames[i].distance_m for i in keep])
+        dec = v.estimate([trial.frames[i].image for i in keep],
+                         [max(0.031, trial.frames[i].distance_m - offset_m) for i in keep])
         pred = None if dec.grasp is None else str(dec.grasp)
         s, l_, nv = float(dec.short_m), float(dec.long_m), int(dec.n_valid)
         reasons = Counter("found" if m.found else str(m.reason) for m in dec.measurements)
@@ -203,7 +238,7 @@ def evaluate_trial(trial: Trial, backend: str, seed: int, k: int) -> TrialResult
         reasons, seeds = Counter(), Counter()
     reasons["no_echo"] += len(trial.frames) - len(keep)
     tr = [f.truth for f in trial.frames]
-    readings = [f.distance_m for f in trial.frames if f.distance_m is not None]
+    readings = [f.distance_m - offset_m for f in trial.frames if f.distance_m is not None]
     return TrialResult(
         object=trial.spec.name, truth=trial.spec.grasp, condition=trial.condition,
         distance_m=trial.nominal_distance_m, trial=k, seed=seed, pred=pred, short_m=s, long_m=l_, n_valid=nv,
@@ -223,7 +258,8 @@ def _task(args: tuple) -> TrialResult:
     trial = simulate_trial(spec, dist, cond, seed=seed, n_frames=cfg.n_frames,
                            ultrasound=None if cfg.ultrasound == "ideal" else SRF04(), ss=cfg.ss,
                            sensor=SensorParams(jpeg_quality=cfg.jpeg_quality))
-    return evaluate_trial(trial, cfg.backend, seed, k)
+    offset = cfg.srf04_offset_m if cfg.ultrasound == "srf04" and cfg.srf04_offset_m is not None else 0.0
+    return evaluate_trial(trial, cfg.backend, seed, k, offset)
 
 
 def study_tasks(cfg: StudyConfig) -> list[tuple]:
@@ -263,7 +299,10 @@ class Progress:
 
 def run_study(cfg: StudyConfig, progress: bool = True,
               on_result: Callable[[TrialResult], None] | None = None) -> list[TrialResult]:
-    """Run every trial of the study (in ``cfg.jobs`` processes) and return the results in order."""
+    """Run every trial of the study (in ``cfg.jobs`` processes) and return the results in order.
+    With the SRF04 and no offset given, the ranger is calibrated first (``cfg.srf04_offset_m`` is
+    set to what calibrate_srf04 finds)."""
+    cfg = calibrated(cfg)
     tasks = study_tasks(cfg)
     bar = Progress(len(tasks)) if progress else None
     results: list[TrialResult] = []
@@ -411,6 +450,9 @@ def format_report(summary: dict[str, Any], cfg: StudyConfig) -> str:
              f"{len(cfg.conditions)} conditions, {cfg.n_frames} frames each, ultrasound {cfg.ultrasound}, "
              f"backend {cfg.backend}, seed {cfg.seed}"
              + (f", JPEG quality {cfg.jpeg_quality}" if cfg.jpeg_quality is not None else "") + ")")
+    if cfg.ultrasound == "srf04" and cfg.srf04_offset_m is not None:
+        L.append(f"SRF04 offset {100 * cfg.srf04_offset_m:+.2f} cm subtracted from every reading "
+                 f"(calibrated on a flat plate at 0.30, 0.40 and 0.50 m; --srf04-offset 0 for raw readings)")
     L.append("")
     head = f"{'':24s}" + "".join(f"{METRIC_TITLES[m]:>13s}" for m in METRICS) + f"{'trials':>8s}"
     L.append(head)
