@@ -1052,13 +1052,15 @@ void PortableVision::measure_target(std::int32_t root, int w, int h, float dista
   };
   double long_px = span(ow[0], ow[1]);
   double short_px = span(ow[2], ow[3]);
+  double band_v = 0.0;
   if (cfg_.subpixel_extents && inner) {
     // The edge band straddles the true boundary symmetrically: its middle is the boundary.
-    long_px = 0.5 * (long_px + span(iw[0], iw[1]));
-    short_px = 0.5 * (short_px + span(iw[2], iw[3]));
+    const double ol = long_px, il = span(iw[0], iw[1]), os = short_px, is = span(iw[2], iw[3]);
+    long_px = ol - 0.5 * edge_band(ol, il, os, is);
+    band_v = edge_band(os, is, ol, il);
+    short_px = os - 0.5 * band_v;
   }
   if (have_face_ && cfg_.face_refinement) {
-    const double band_v = inner ? span(ow[2], ow[3]) - span(iw[2], iw[3]) : 0.0;
     short_px = face_short_extent(face_x0_, face_x1_, h, mx, my, u.x(), u.y(), long_px, short_px, band_v);
   }
   if (short_px > long_px) {  // nearly round and measured the other way: S <= L by definition
@@ -1185,7 +1187,9 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
 }
 
 float PortableVision::local_threshold(const ImageView& f, const LaserSpot& spot) noexcept {
-  const float tmin = cfg_.edge_threshold_min;
+  // the retry may go below edge_threshold_min, down to half of it: it only runs when the object's
+  // outline was lost at the first threshold (a grey cup before a grey wall)
+  const float tmin = 0.5f * cfg_.edge_threshold_min;
   if (cfg_.edge_noise_factor <= 0.0f) return tmin;
   const int cap = (max_w_ / kSampleColStep + 1) * (max_h_ / kSampleRowStep + 1);
   int n = 0;

@@ -162,6 +162,14 @@ void profile_range(float* d, int nb, float fraction, bool cut_plateaus, int& lo,
   if (new_lo <= new_hi) { lo = new_lo; hi = new_hi; }
 }
 
+double edge_band(double outer, double inner, double other_outer, double other_inner) noexcept {
+  constexpr double kMaxBand = 12.0, kDefaultBand = 4.0;
+  const double d = outer - inner, e = other_outer - other_inner;
+  if (d >= 0.0 && d <= kMaxBand) return d;
+  if (e >= 0.0 && e <= kMaxBand) return e;
+  return kDefaultBand;
+}
+
 double face_short_extent(const std::int16_t* face_x0, const std::int16_t* face_x1, int h, double mx, double my,
                          double ux, double uy, double long_px, double short_px, double band_v) noexcept {
   if (face_x0 == nullptr || face_x1 == nullptr) return short_px;

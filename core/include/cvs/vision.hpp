@@ -56,6 +56,11 @@ float laser_spot_radius(const LaserSpot& spot) noexcept;
 /// without a plateau).
 void profile_range(float* d, int nb, float fraction, bool cut_plateaus, int& lo, int& hi) noexcept;
 
+/// The edge band along one axis: outer minus inner extent when that is a band (0 .. 12 px), else
+/// the other axis's band, else 4 px. A thin dark object (a pen at 0.5 m) is all band over part of
+/// its length: its inner pixels do not reach its ends, and outer minus inner is no band there.
+double edge_band(double outer, double inner, double other_outer, double other_inner) noexcept;
+
 /// The short extent [px] of the face under the seed when that face spans the target, else
 /// `short_px`. The face is the non-edge region the laser spot lies on, given by its first and last
 /// pixel per row (`face_x0[y] > face_x1[y]` where absent). A target's outline also holds what

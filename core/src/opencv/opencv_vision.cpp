@@ -549,12 +549,13 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     have_inner = ilu > 0 && ilv > 0;
   }
   double long_px = olu, short_px = olv;
+  double band_v = 0.0;
   if (cfg_.subpixel_extents && have_inner) {
-    long_px = 0.5 * (olu + ilu);
-    short_px = 0.5 * (olv + ilv);
+    long_px = olu - 0.5 * edge_band(olu, ilu, olv, ilv);
+    band_v = edge_band(olv, ilv, olu, ilu);
+    short_px = olv - 0.5 * band_v;
   }
   if (have_face_ && cfg_.face_refinement) {
-    const double band_v = have_inner ? olv - ilv : 0.0;
     short_px = face_short_extent(face_x0_.data(), face_x1_.data(), h, mx, my, ux, uy, long_px, short_px, band_v);
   }
   if (short_px > long_px) {  // nearly round and measured the other way: S <= L by definition
@@ -607,7 +608,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   // the portable backend's retry at the threshold of the face around the spot
   if (spot.found && (!first.found ? (first.reason == Reason::NoRegion || first.reason == Reason::RegionTooSmall)
                                   : is_spot_only(spot, first.long_px))) {
-    float t_local = cfg_.edge_threshold_min;
+    float t_local = 0.5f * cfg_.edge_threshold_min;
     if (cfg_.edge_noise_factor > 0.0f) {
       std::vector<float> samples;
       for_each_local_sample(spot, w, h, [&](int x, int y) { samples.push_back(mag2_.at<float>(y, x)); });
