@@ -108,3 +108,17 @@ def test_estimate_measures_misread_frames_at_the_agreed_distance():
     off = cvs.Vision(CAM, config={"vision": {"distance_consensus": False}}).estimate(frames, readings)
     assert off.short_m > 1.5 * d.short_m  # sized at the wall's distance
     assert str(off.grasp) != "TM"
+
+
+def test_thin_dark_pen_at_half_a_metre_keeps_its_length():
+    # a pen 1 x 13 cm at 0.50 m is 11 px thick: its black body is all edge band, and its inner
+    # (non-edge) pixels stop short of its ends; the extent must not average with them
+    trial = _frames("Pen", 0.50, "plain", seed=594318345, n=3)
+    for m, frame in zip(_measure(cvs.Vision(CAM), trial), trial.frames):
+        assert m.found
+        assert m.long_m == pytest.approx(frame.truth.silhouette_long_m, rel=0.06)
+        assert m.short_m < 0.0175  # lateral small
+    for backend in ("portable", "opencv"):
+        d = cvs.Vision(CAM, backend=backend).estimate([f.image for f in trial.frames],
+                                                      [f.truth.distance_m for f in trial.frames])
+        assert str(d.grasp) == "LS"
