@@ -119,9 +119,12 @@ float round_object_factor(const CameraModel& cam, const VisionConfig& cfg, float
   const float sag_cyl = below * (0.2859f * r) / (distance_m + 0.2859f * r);
   const float sag = p.bottom_centre_y - 0.5f * (p.bottom_left_y + p.bottom_right_y);
   if (sag_cyl < 1.0f || sag < cfg.round_sag_fraction * sag_cyl) return 1.0f;
-  // silhouette at D + S/2: S = s0 (D + S/2) / D  =>  S = s0 / (1 - s0 / (2 D))
+  // A cylinder of radius r whose front is at D has its axis at Z = D + r; its silhouette is the
+  // pair of tangents from the camera, at half-angle asin(r / Z), so the pinhole width at D is
+  // s0 = 2 D r / sqrt(Z^2 - r^2) = 2 D r / sqrt(D^2 + 2 D r). With q = s0 / (2 D):
+  // r^2 - 2 D q^2 r - q^2 D^2 = 0, r = D q (q + sqrt(1 + q^2)), and S = 2 r = s0 (q + sqrt(1 + q^2)).
   const float q = short_m / (2.0f * distance_m);
-  return q < 0.5f ? 1.0f / (1.0f - q) : 1.0f;
+  return q < 0.5f ? q + std::sqrt(1.0f + q * q) : 1.0f;
 }
 
 void profile_range(float* d, int nb, float fraction, bool cut_plateaus, int& lo, int& hi) noexcept {

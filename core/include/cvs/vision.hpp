@@ -119,8 +119,9 @@ struct OutlineProbe {
 
 /// The silhouette of a round object standing on the table (a bottle, a can, a cup) lies behind
 /// its front surface, which the ultrasound measures: a cylinder of diameter S at front distance D
-/// shows its sides at D + S/2, so the pinhole estimate comes out short by the factor D/(D + S/2)
-/// (a 10 cm cylinder at 0.30 m reads 8.6 cm). Roundness is read off the outline: a level camera
+/// shows its sides where the tangents from the camera touch it, about S/2 behind the front, so
+/// the pinhole estimate comes out short (a 10 cm cylinder at 0.30 m reads 8.7 cm); the factor
+/// inverts that geometry exactly. Roundness is read off the outline: a level camera
 /// above the table sees the base of a cylinder as an arc that sags towards the camera by a
 /// predictable amount, and a flat face as a straight bottom edge. Returns the factor to apply to
 /// the short axis in metres (1 when the object does not look like an upright cylinder).
