@@ -17,7 +17,6 @@ namespace cvs::detail {
 constexpr int kPartAdjacencyPx = 10;      ///< parts closer than this touch (an edge band between them)
 constexpr int kPartBandPx = 4;            ///< the target reaches this far past its parts (its edge band)
 constexpr double kMergedSolidity = 0.85;  ///< a target region less convex than this holds more than one object
-constexpr double kMergedOutside = 1.0;    ///< ... or one with this much of it outside the parts' spans
 constexpr double kMinFaceFraction = 0.04; ///< a face under the laser smaller than this is no base to grow from
 
 struct Span {
@@ -50,12 +49,13 @@ inline void band_span(const Span* u, int h, int y, int b, int& x0, int& x1) {
 
 /// Whether the region under the seed holds more than the object: it reaches the frame border
 /// from a face that does not (texture joined up to the border), or, grown from a face worth the
-/// name, it is far from convex (another object beside or behind) or much of it lies outside the
-/// parts' spans (an object behind, past the target's corner).
-inline bool merged_region(bool border_from_enclosed, double solidity, long area, long outside, long face_area) {
+/// name, it is far from convex (another object beside or behind). (Counting the region's pixels
+/// outside the parts as well took in more clutter but broke round and lying objects whose
+/// shading splits them into parts further apart than kPartAdjacencyPx.)
+inline bool merged_region(bool border_from_enclosed, double solidity, long area, long face_area) {
   if (border_from_enclosed) return true;
   if (static_cast<double>(face_area) < kMinFaceFraction * static_cast<double>(area)) return false;
-  return solidity < kMergedSolidity || static_cast<double>(outside) > kMergedOutside * static_cast<double>(area);
+  return solidity < kMergedSolidity;
 }
 
 /// Solidity of the union given as row spans over rows [y0, y1]: rows inside with no pixel (the

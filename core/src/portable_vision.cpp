@@ -793,20 +793,11 @@ bool PortableVision::looks_merged(std::int32_t root, int w, int h) noexcept {
     if (r.x0 == 0 || r.x1 == w - 1 || r.y == 0 || r.y == h - 1) border = true;
   }
   if (y1 < 0) return false;
-  // the region's pixels outside the parts' spans (widened by the band)
-  const auto* u = static_cast<const detail::Span*>(parts_u_);
-  long area = 0, outside = 0;
-  for (std::int32_t i = 0; i < n_runs_; ++i) {
-    const Run& r = runs_[i];
-    if (r.parent != root) continue;
-    area += r.x1 - r.x0 + 1;
-    int a, b;
-    detail::band_span(u, h, r.y, kPartBandPx, a, b);
-    const int in0 = std::max(a, static_cast<int>(r.x0)), in1 = std::min(b, static_cast<int>(r.x1));
-    outside += (r.x1 - r.x0 + 1) - (in1 >= in0 ? in1 - in0 + 1 : 0);
-  }
+  long area = 0;
+  for (std::int32_t i = 0; i < n_runs_; ++i)
+    if (runs_[i].parent == root) area += runs_[i].x1 - runs_[i].x0 + 1;
   const double solidity = detail::span_solidity(sp, y0, y1, static_cast<detail::HullPt*>(hull_pts_));
-  return detail::merged_region(border && seed_enclosed_, solidity, area, outside, seed_area_);
+  return detail::merged_region(border && seed_enclosed_, solidity, area, seed_area_);
 }
 
 bool PortableVision::label_foreground(int w, int h) noexcept {

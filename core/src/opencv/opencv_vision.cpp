@@ -340,19 +340,9 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     }
     bool merged = false;
     if (y1 >= 0) {
-      long area = 0, outside = 0;
-      for (int y = y0; y <= y1; ++y) {
-        int a, b;
-        detail::band_span(parts_u_.data(), h, y, detail::kPartBandPx, a, b);
-        const int* lr = labels_.ptr<int>(y);
-        for (int x = 0; x < w; ++x) {
-          if (lr[x] != label) continue;
-          ++area;
-          if (x < a || x > b) ++outside;
-        }
-      }
+      const long area = stats_.at<int>(label, cv::CC_STAT_AREA);
       merged = detail::merged_region(border && seed_enclosed_, detail::span_solidity(sp.data(), y0, y1, hull_pts_.data()),
-                                     area, outside, seed_area_);
+                                     area, seed_area_);
     }
     if (merged) {
       for (int y = 0; y < h; ++y) {
