@@ -4,6 +4,7 @@
 #include <nanobind/stl/optional.h>
 #include <nanobind/stl/pair.h>
 #include <nanobind/stl/string.h>
+#include <nanobind/stl/tuple.h>
 #include <nanobind/stl/vector.h>
 
 #include <memory>
@@ -243,6 +244,18 @@ void bind_vision(nb::module_& m) {
   m.def("required_bytes", &cvs::PortableVision::required_bytes, nb::arg("max_width"), nb::arg("max_height"),
         nb::arg("max_runs"), "Arena bytes the portable backend needs.");
   m.def("default_max_runs", &cvs::PortableVision::default_max_runs, nb::arg("max_width"), nb::arg("max_height"));
+  m.def(
+      "distance_consensus",
+      [](const std::vector<float>& readings, float min_m, float max_m) {
+        if (readings.size() > 256) throw std::invalid_argument("at most 256 readings");
+        const cvs::DistanceConsensus c =
+            cvs::distance_consensus(readings.data(), static_cast<int>(readings.size()), min_m, max_m);
+        std::vector<bool> agree(readings.size());
+        for (std::size_t i = 0; i < readings.size(); ++i) agree[i] = cvs::agrees_with(c, readings[i]);
+        return std::make_tuple(c.ok, c.distance_m, c.n_agree, agree);
+      },
+      nb::arg("readings"), nb::arg("min_m"), nb::arg("max_m"),
+      "The distance most readings agree on (cvs/distance.hpp): (ok, distance_m, n_agree, agrees[i]).");
   m.attr("has_opencv") =
 #if defined(CVS_HAVE_OPENCV)
       true;

@@ -153,3 +153,29 @@ def test_controller_rejects_mismatched_configuration(hand):
         Controller(emg=user, vision=None, hand=hand)
     with pytest.raises(ValueError, match="mode"):
         Controller(emg=VirtualEmg(PROFILE), vision=None, hand=hand, mode="fast")
+
+
+def test_rolling_decision_rescales_frames_measured_at_a_wall_echo():
+    # the decision itself: four frames read the target at 0.50 m, three read the wall at 0.86 m and
+    # are sized 1.72 times too large; the consensus scales them back before the median
+    from dataclasses import dataclass
+
+    from cvs_embedded.controller import _Timed
+
+    @dataclass
+    class M:
+        found: bool
+        short_m: float
+        long_m: float
+        distance_m: float
+
+    ctl = Controller(emg=VirtualEmg(PROFILE), vision=None, hand=None)
+    right = [M(True, 0.060, 0.061, 0.50) for _ in range(4)]
+    wall = [M(True, 0.060 * 0.86 / 0.50, 0.061 * 0.86 / 0.50, 0.86) for _ in range(5)]
+    est = ctl._decide([_Timed(float(i), m) for i, m in enumerate(right + wall)])
+    assert est.short_m == pytest.approx(0.060, rel=1e-3)
+    assert str(est.grasp) == "TM"
+    off = Controller(emg=VirtualEmg(PROFILE), vision=None, hand=None,
+                     config={"vision": {"distance_consensus": False}})
+    est_off = off._decide([_Timed(float(i), m) for i, m in enumerate(right + wall)])
+    assert est_off.short_m > 0.09  # the wall's frames are the majority

@@ -23,6 +23,7 @@ from typing import Any, Callable, Deque, Optional, Protocol
 
 import numpy as np
 
+from . import _core
 from .config import Config, load_config
 from .control.emg import EmgDecoder
 from .control.params import ControlParams, EmgParams
@@ -100,6 +101,7 @@ class _WarmMeasurement:
     found: bool = True
     short_m: float = 0.05
     long_m: float = 0.10
+    distance_m: float = 0.30
 
 
 @dataclass
@@ -265,8 +267,21 @@ class Controller:
         n_valid = len(valid)
         if n_valid == 0 or n_valid < self.min_valid:
             return Estimate(None, 0.0, 0.0, n_valid, len(items))
-        s = float(np.median([m.short_m for m in valid]))
-        l = float(np.median([m.long_m for m in valid]))
+        shorts = [m.short_m for m in valid]
+        longs = [m.long_m for m in valid]
+        if self.config.vision.distance_consensus and len(valid) >= 3:
+            # a frame measured at an echo from behind the target is sized at the wrong distance:
+            # scale it to the distance the frames agree on (the pinhole size is linear in it)
+            ok, d_c, _, agree = _core.distance_consensus([m.distance_m for m in valid],
+                                                        self.config.vision.distance_min_m,
+                                                        self.config.vision.distance_max_m)
+            if ok:
+                for i, m in enumerate(valid):
+                    if not agree[i] and m.distance_m > 0:
+                        shorts[i] *= d_c / m.distance_m
+                        longs[i] *= d_c / m.distance_m
+        s = float(np.median(shorts))
+        l = float(np.median(longs))
         try:
             g = select_grasp(min(s, l), max(s, l), self.config)
         except ValueError:
