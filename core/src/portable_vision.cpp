@@ -1181,7 +1181,7 @@ float PortableVision::local_threshold(const ImageView& f, const LaserSpot& spot)
   // the retry may go below edge_threshold_min, down to half of it: it only runs when the object's
   // outline was lost at the first threshold (a grey cup before a grey wall)
   const float tmin = 0.5f * cfg_.edge_threshold_min;
-  if (cfg_.edge_noise_factor <= 0.0f) return tmin;
+  if (cfg_.edge_noise_factor <= 0.0f) return cfg_.edge_threshold_min;  // a fixed threshold: no retry
   const int cap = (max_w_ / kSampleColStep + 1) * (max_h_ / kSampleRowStep + 1);
   int n = 0;
   const std::ptrdiff_t cs = f.channel_stride;

@@ -221,7 +221,12 @@ class Vision:
 
     def estimate(self, frames_bgr: Sequence[np.ndarray] | np.ndarray, distances_m: Sequence[float] | np.ndarray,
                  aim: tuple[float, float] | None = None) -> Decision:
-        """Measure N frames and decide on the median of the valid ones (the paper used N = 10)."""
+        """Measure N frames and decide on the median of the valid ones (the paper used N = 10).
+
+        With ``[vision] distance_consensus`` (default) a frame whose reading is not the one the
+        frames agree on (an echo from behind a small target) is measured at the agreed distance:
+        the nearest cluster of readings shared by at least two frames and a fifth of them. Its
+        ``Measurement.distance_m`` says which distance was used."""
         if isinstance(frames_bgr, np.ndarray):
             if frames_bgr.ndim != 4:
                 raise ValueError(f"frames_bgr as one array must have shape (N, H, W, 3), got {frames_bgr.shape}")

@@ -598,8 +598,9 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   // the portable backend's retry at the threshold of the face around the spot
   if (spot.found && (!first.found ? (first.reason == Reason::NoRegion || first.reason == Reason::RegionTooSmall)
                                   : is_spot_only(spot, first.long_px))) {
-    float t_local = 0.5f * cfg_.edge_threshold_min;
+    float t_local = cfg_.edge_threshold_min;  // a fixed threshold (no noise factor): no retry
     if (cfg_.edge_noise_factor > 0.0f) {
+      t_local = 0.5f * cfg_.edge_threshold_min;
       std::vector<float> samples;
       for_each_local_sample(spot, w, h, [&](int x, int y) { samples.push_back(mag2_.at<float>(y, x)); });
       if (samples.size() >= 16) {
