@@ -1051,8 +1051,17 @@ void PortableVision::measure_target(std::int32_t root, int w, int h, float dista
     band_v = edge_band(os, is, ol, il);
     short_px = os - 0.5 * band_v;
   }
-  if (have_face_ && cfg_.face_refinement) {
-    short_px = face_short_extent(face_x0_, face_x1_, h, mx, my, u.x(), u.y(), long_px, short_px, band_v);
+  if (cfg_.face_refinement) {
+    double s = have_face_ ? face_short_extent(face_x0_, face_x1_, h, mx, my, u.x(), u.y(), long_px, short_px, band_v)
+                          : short_px;
+    if (s == short_px && grouped_) {
+      // the face alone does not span the target (a pen split by its shading into strips): the
+      // union of its parts, which holds no shadow region and no edge-only band below it
+      const auto* up = static_cast<const detail::Span*>(parts_u_);
+      for (int y = 0; y < h; ++y) { face_x0_[y] = up[y].x0; face_x1_[y] = up[y].x1; }
+      s = face_short_extent(face_x0_, face_x1_, h, mx, my, u.x(), u.y(), long_px, short_px, band_v);
+    }
+    short_px = s;
   }
   if (short_px > long_px) {  // nearly round and measured the other way: S <= L by definition
     std::swap(short_px, long_px);

@@ -545,8 +545,15 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     band_v = edge_band(olv, ilv, olu, ilu);
     short_px = olv - 0.5 * band_v;
   }
-  if (have_face_ && cfg_.face_refinement) {
-    short_px = face_short_extent(face_x0_.data(), face_x1_.data(), h, mx, my, ux, uy, long_px, short_px, band_v);
+  if (cfg_.face_refinement) {
+    double s = have_face_ ? face_short_extent(face_x0_.data(), face_x1_.data(), h, mx, my, ux, uy, long_px, short_px, band_v)
+                          : short_px;
+    if (s == short_px && grouped_) {  // the union of the face's parts (the portable backend's)
+      std::vector<std::int16_t> x0(static_cast<std::size_t>(h)), x1(static_cast<std::size_t>(h));
+      for (int y = 0; y < h; ++y) { x0[static_cast<std::size_t>(y)] = parts_u_[static_cast<std::size_t>(y)].x0; x1[static_cast<std::size_t>(y)] = parts_u_[static_cast<std::size_t>(y)].x1; }
+      s = face_short_extent(x0.data(), x1.data(), h, mx, my, ux, uy, long_px, short_px, band_v);
+    }
+    short_px = s;
   }
   if (short_px > long_px) {  // nearly round and measured the other way: S <= L by definition
     std::swap(short_px, long_px);
