@@ -20,6 +20,7 @@
 #include "cvs/vision.hpp"
 #include "axes_refine.hpp"
 #include "parts.hpp"
+#include "shadows.hpp"
 
 #if defined(__SSE2__) && !defined(CVS_NO_SIMD)
 #include <emmintrin.h>
@@ -715,7 +716,6 @@ void PortableVision::reject_shadows(const ImageView& f, std::int32_t seed_root, 
     st.n += r.x1 - r.x0 + 1;
   }
   if (sx1 < 0) return;
-  const int margin = 3;
   const int mid_y = (sy0 + sy1) / 2;
   auto ground_at = [&](int x, int y, float out[3]) {
     if (x < 1 || x >= w - 1 || y < 1 || y >= h - 1) return false;
@@ -735,26 +735,10 @@ void PortableVision::reject_shadows(const ImageView& f, std::int32_t seed_root, 
   for (int k = 0; k < n_stats; ++k) {
     RegionStats& st = stats_[k];
     runs_[st.root].contact = 0;
-    const int stick_left = sx0 - margin - st.x0, stick_right = st.x1 - (sx1 + margin);
-    if (stick_left <= 0 && stick_right <= 0) continue;  // within the seed region's columns
-    if (st.y0 < mid_y) continue;                         // not in the lower part
     const float inv = 1.0f / static_cast<float>(st.n);
     const float c[3] = {st.sum[0] * inv, st.sum[1] * inv, st.sum[2] * inv};
-    // the ground just outside the region: left, right and below, a few pixels past its edge band
-    const int xm = (st.x0 + st.x1) / 2, ym = (st.y0 + st.y1) / 2;
-    int agree = 0, disagree = 0;
-    const int px[3][2] = {{-1, 0}, {1, 0}, {0, 1}};
-    for (const auto& d : px) {
-      for (int dist : {4, 7, 11}) {
-        const int x = d[0] < 0 ? st.x0 - dist : (d[0] > 0 ? st.x1 + dist : xm);
-        const int y = d[1] > 0 ? st.y1 + dist : ym;
-        float g[3];
-        if (!ground_at(x, y, g)) continue;
-        if (looks_like_shadow(cfg_, c, g)) ++agree; else ++disagree;
-        break;
-      }
-    }
-    if (agree > 0 && agree >= disagree) runs_[st.root].sides = 16;
+    if (detail::is_cast_shadow(cfg_, st.x0, st.x1, st.y0, st.y1, c, sx0, sx1, mid_y, ground_at))
+      runs_[st.root].sides = 16;
   }
   for (std::int32_t i = 0; i < n_runs_; ++i)
     if (runs_[i].parent == i && runs_[i].contact < 0) runs_[i].contact = 0;  // slots beyond capacity

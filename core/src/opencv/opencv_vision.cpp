@@ -11,6 +11,7 @@
 #include "cvs/vision.hpp"
 #include "../axes_refine.hpp"
 #include "../parts.hpp"
+#include "../shadows.hpp"
 
 namespace cvs {
 
@@ -203,7 +204,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
         }
       }
       if (sx1 >= 0) {
-        const int margin = 3, mid_y = (sy0 + sy1) / 2;
+        const int mid_y = (sy0 + sy1) / 2;
         auto ground_at = [&](int x, int y, float out[3]) {
           if (x < 1 || x >= w - 1 || y < 1 || y >= h - 1) return false;
           const int lab = labels_.at<int>(y, x);
@@ -219,24 +220,10 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
           return true;
         };
         for (const St& s : st) {
-          if (sx0 - margin - s.x0 <= 0 && s.x1 - (sx1 + margin) <= 0) continue;
-          if (s.y0 < mid_y) continue;
           const float inv = 1.0f / static_cast<float>(s.n);
           const float c[3] = {s.sum[0] * inv, s.sum[1] * inv, s.sum[2] * inv};
-          const int xm = (s.x0 + s.x1) / 2, ym = (s.y0 + s.y1) / 2;
-          int agree = 0, disagree = 0;
-          const int px[3][2] = {{-1, 0}, {1, 0}, {0, 1}};
-          for (const auto& d : px) {
-            for (int dist : {4, 7, 11}) {
-              const int x = d[0] < 0 ? s.x0 - dist : (d[0] > 0 ? s.x1 + dist : xm);
-              const int y = d[1] > 0 ? s.y1 + dist : ym;
-              float g[3];
-              if (!ground_at(x, y, g)) continue;
-              if (looks_like_shadow(cfg_, c, g)) ++agree; else ++disagree;
-              break;
-            }
-          }
-          if (agree > 0 && agree >= disagree) touches[static_cast<std::size_t>(s.lab)] = 16;
+          if (detail::is_cast_shadow(cfg_, s.x0, s.x1, s.y0, s.y1, c, sx0, sx1, mid_y, ground_at))
+            touches[static_cast<std::size_t>(s.lab)] = 16;
         }
       }
     }
