@@ -82,13 +82,34 @@ def test_top_face_of_a_flat_box_is_not_its_height():
     # Pen box 1 (2.5 cm high, lying) seen from 8 cm above the table shows its top face too
     trial = _frames("Pen box 1", 0.30, "plain", seed=3, n=4)
     ms = _measure(cvs.Vision(CAM), trial)
-    off = _measure(cvs.Vision(CAM, config={"vision": {"face_refinement": False}}), trial)
+    off = _measure(cvs.Vision(CAM, config={"vision": {"face_refinement": False, "slice_widths": False}}), trial)
     for m, f in zip(ms, off):
         assert m.found and f.found
         assert abs(m.short_m - 0.025) < abs(f.short_m - 0.025)  # nearer the box's height
         assert f.short_m > 0.028                                 # the outline: height + top face
     assert str(cvs.select_grasp(float(np.median([m.short_m for m in ms])),
                                 float(np.median([m.long_m for m in ms])))) == "LM"
+
+
+@pytest.mark.parametrize("name,seed", [("Pen", 2439411649), ("Felt-tip pen 1", 2530722537)])
+def test_lying_pen_is_measured_slice_by_slice(name, seed):
+    # a pen 1 cm thick at 0.30 m (about 19 px) with its shadow along its base: the outline of the
+    # region is 4-7 px thicker in some frames; the median thickness of its slices is not
+    trial = _frames(name, 0.30, "plain", seed=seed, n=6)
+    vs = {b: cvs.Vision(CAM, backend=b) for b in ("portable", "opencv")}
+    ms = _measure(vs["portable"], trial)
+    off = _measure(cvs.Vision(CAM, config={"vision": {"slice_widths": False}}), trial)
+    sil = [f.truth.silhouette_short_m for f in trial.frames]
+    assert all(m.found for m in ms)
+    # (a frame whose slices mostly lack an interior falls back to the outline)
+    assert sum(abs(m.short_m / s - 1) < 0.12 for m, s in zip(ms, sil)) >= 5
+    assert np.median([m.short_m for m in ms]) == pytest.approx(np.median(sil), rel=0.06)
+    on_err = abs(np.median([m.short_m for m in ms]) / np.median(sil) - 1)
+    off_err = np.median([f.short_m for f in off]) / np.median(sil) - 1
+    assert off_err > 0.10 and on_err < 0.5 * off_err
+    for f, m in zip(trial.frames, ms):
+        mb = vs["opencv"].measure(f.image, f.truth.distance_m)
+        assert mb.short_px == pytest.approx(m.short_px, abs=1e-3)
 
 
 def test_estimate_measures_misread_frames_at_the_agreed_distance():

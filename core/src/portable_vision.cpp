@@ -20,6 +20,7 @@
 #include "cvs/vision.hpp"
 #include "axes_refine.hpp"
 #include "parts.hpp"
+#include "slices.hpp"
 #include "shadows.hpp"
 
 #if defined(__SSE2__) && !defined(CVS_NO_SIMD)
@@ -351,7 +352,7 @@ std::size_t PortableVision::required_bytes(int w, int h, int max_runs) noexcept 
          align_up(static_cast<std::size_t>(h + 1) * sizeof(std::int32_t)) +
          align_up(3u * 3u * static_cast<std::size_t>(w)) +
          align_up(3u * static_cast<std::size_t>(w) * sizeof(std::int32_t)) +
-         align_up(samples * sizeof(std::uint32_t)) + align_up(2u * profile_bins(w, h) * sizeof(float)) +
+         align_up(samples * sizeof(std::uint32_t)) + align_up(4u * profile_bins(w, h) * sizeof(float)) +
          align_up(static_cast<std::size_t>(kMaxRegionStats) * sizeof(RegionStats)) +
          2 * align_up(static_cast<std::size_t>(h) * sizeof(std::int16_t)) +
          2 * align_up(static_cast<std::size_t>(h) * sizeof(detail::Span)) +
@@ -393,7 +394,7 @@ Status PortableVision::init(const CameraModel& cam, const VisionConfig& cfg, int
                    sizeof(std::uint32_t));
   prof_ = reinterpret_cast<float*>(base);
   prof_bins_ = profile_bins(max_width, max_height);
-  base += align_up(2u * static_cast<std::size_t>(prof_bins_) * sizeof(float));
+  base += align_up(4u * static_cast<std::size_t>(prof_bins_) * sizeof(float));  // profiles, then slices
   stats_ = reinterpret_cast<RegionStats*>(base);
   base += align_up(static_cast<std::size_t>(kMaxRegionStats) * sizeof(RegionStats));
   face_x0_ = reinterpret_cast<std::int16_t*>(base);
@@ -1034,6 +1035,32 @@ void PortableVision::measure_target(std::int32_t root, int w, int h, float dista
     long_px = ol - 0.5 * edge_band(ol, il, os, is);
     band_v = edge_band(os, is, ol, il);
     short_px = os - 0.5 * band_v;
+  }
+  if (cfg_.slice_widths && inner && long_px >= detail::kSliceMinElongation * short_px) {
+    // an elongated target: its thickness slice by slice (core/src/slices.hpp)
+    double u0 = 1e30;
+    for (std::int32_t i = 0; i < n_runs_; ++i) {
+      const Run& r = runs_[i];
+      if (r.parent != root) continue;
+      double pu, pv;
+      for (int x : {static_cast<int>(r.x0), static_cast<int>(r.x1)}) {
+        project(x, r.y, pu, pv);
+        u0 = std::min(u0, pu);
+      }
+    }
+    detail::SliceWidths sw(prof_, prof_bins_, u0 - 0.5);
+    for (std::int32_t i = 0; i < n_runs_; ++i) {
+      const Run& r = runs_[i];
+      if (r.parent != root) continue;
+      const std::uint64_t* row = edges_ + static_cast<std::size_t>(r.y) * cur_words_;
+      for (int x = r.x0; x <= r.x1; ++x) {
+        double pu, pv;
+        project(x, r.y, pu, pv);
+        sw.offer(pu, pv, ((row[x >> 6] >> (x & 63)) & 1u) == 0);
+      }
+    }
+    const double s = sw.median_width();
+    if (s > 0.0) short_px = s;
   }
   if (cfg_.face_refinement) {
     double s = have_face_ ? face_short_extent(face_x0_, face_x1_, h, mx, my, u.x(), u.y(), long_px, short_px, band_v)

@@ -1,6 +1,6 @@
 // The robustness pieces of the vision core, each against a case worked by hand: the distance
 // consensus, the profile range with its plateau cut, the shadow colour test, the face extent and
-// the orientation of nearly square regions.
+// the orientation of nearly square regions, the slice thickness of elongated targets.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -10,6 +10,7 @@
 #include "cvs/distance.hpp"
 #include "cvs/vision.hpp"
 #include "../src/axes_refine.hpp"
+#include "../src/slices.hpp"
 
 TEST_CASE("distance consensus: the nearest cluster shared by enough frames wins") {
   // a tennis ball at 0.55 m answered in two frames; the wall at 0.865 m in the other eight
@@ -122,4 +123,40 @@ TEST_CASE("nearly square regions are oriented by their minimum-area rectangle") 
     for (std::size_t k = 0; k < px.size(); ++k) fn(px[k], py[k]);
   });
   CHECK(std::remainder(got - th, 3.14159265358979) == doctest::Approx(0.0).epsilon(0.01));
+}
+
+namespace {
+// A horizontal bar 200 px long: rows [top, bottom] inclusive, an edge band of `band` px on either
+// side, offered pixel by pixel as a backend does (u = x, v = y).
+void offer_bar(cvs::detail::SliceWidths& sw, int x0, int x1, int top, int bottom, int band) {
+  for (int x = x0; x <= x1; ++x)
+    for (int y = top; y <= bottom; ++y)
+      sw.offer(x, y, y >= top + band && y <= bottom - band);
+}
+}  // namespace
+
+TEST_CASE("slice widths: the median thickness, unmoved by a shadow patch over part of the length") {
+  std::vector<float> buf(4 * 256);
+  {
+    cvs::detail::SliceWidths sw(buf.data(), 256, -0.5);
+    offer_bar(sw, 0, 199, 10, 33, 3);  // outer 24 px, inner 18 px: the boundary 21 px apart
+    CHECK(sw.median_width() == doctest::Approx(21.0));
+  }
+  {
+    cvs::detail::SliceWidths sw(buf.data(), 256, -0.5);
+    offer_bar(sw, 0, 199, 10, 33, 3);
+    for (int x = 120; x < 170; ++x)  // a shadow patch below a quarter of the length: 6 px of band more
+      for (int y = 34; y < 40; ++y) sw.offer(x, y, false);
+    CHECK(sw.median_width() == doctest::Approx(21.0));
+  }
+  {
+    cvs::detail::SliceWidths sw(buf.data(), 256, -0.5);
+    offer_bar(sw, 0, 199, 10, 15, 3);  // all edge band (a thin dark pen): no interior, no answer
+    CHECK(sw.median_width() < 0.0);
+  }
+  {
+    cvs::detail::SliceWidths sw(buf.data(), 256, -0.5);
+    offer_bar(sw, 0, 199, 10, 49, 14);  // bands wider than kSliceMaxBandPx are no interior either
+    CHECK(sw.median_width() < 0.0);
+  }
 }

@@ -173,6 +173,7 @@ class VisionParams:
     extent_profile_fraction: float = field(default=0.12, metadata=_num(0.0, 0.9))
     shadow_rejection: bool = True
     face_refinement: bool = True
+    slice_widths: bool = True
     part_grouping: bool = True
     part_min_solidity: float = field(default=0.9, metadata=_num(0.0, 1.0))
     distance_consensus: bool = True

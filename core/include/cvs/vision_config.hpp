@@ -43,6 +43,10 @@ struct VisionConfig {
   /// Measure the short axis on the face under the seed when it spans the target
   /// (face_short_extent): excludes top faces seen from above and shadows along the base.
   bool face_refinement = true;
+  /// Measure the short axis of an elongated target (L >= 3 S: a lying pen, a pen box) as the
+  /// median thickness of its 1 px slices across the long axis, each from the middle of its edge
+  /// bands (core/src/slices.hpp), not as the projection of the whole region.
+  bool slice_widths = true;
   // --- laser spot ------------------------------------------------------------------------------
   bool laser_enabled = true;
   std::uint8_t laser_min_red = 180;    ///< R of a spot pixel at least this

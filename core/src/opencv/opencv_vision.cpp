@@ -11,6 +11,7 @@
 #include "cvs/vision.hpp"
 #include "../axes_refine.hpp"
 #include "../parts.hpp"
+#include "../slices.hpp"
 #include "../shadows.hpp"
 
 namespace cvs {
@@ -531,6 +532,26 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     long_px = olu - 0.5 * edge_band(olu, ilu, olv, ilv);
     band_v = edge_band(olv, ilv, olu, ilu);
     short_px = olv - 0.5 * band_v;
+  }
+  if (cfg_.slice_widths && have_inner && long_px >= detail::kSliceMinElongation * short_px) {
+    // an elongated target: its thickness slice by slice (the portable backend's)
+    double u0 = 1e30;
+    for (int y = 0; y < h; ++y) {
+      const std::uint8_t* t = target_.ptr<std::uint8_t>(y);
+      for (int x = 0; x < w; ++x)
+        if (t[x]) u0 = std::min(u0, (x - mx) * ux + (y - my) * uy);
+    }
+    const int nb = static_cast<int>(std::sqrt(static_cast<double>(w) * w + static_cast<double>(h) * h)) + 8;
+    std::vector<float> buf(4u * static_cast<std::size_t>(nb));
+    detail::SliceWidths sw(buf.data(), nb, u0 - 0.5);
+    for (int y = 0; y < h; ++y) {
+      const std::uint8_t* t = target_.ptr<std::uint8_t>(y);
+      const std::uint8_t* e = edges_.ptr<std::uint8_t>(y);
+      for (int x = 0; x < w; ++x)
+        if (t[x]) sw.offer((x - mx) * ux + (y - my) * uy, (x - mx) * vx + (y - my) * vy, e[x] == 0);
+    }
+    const double s = sw.median_width();
+    if (s > 0.0) short_px = s;
   }
   if (cfg_.face_refinement) {
     double s = have_face_ ? face_short_extent(face_x0_.data(), face_x1_.data(), h, mx, my, ux, uy, long_px, short_px, band_v)
