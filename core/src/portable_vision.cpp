@@ -1028,11 +1028,12 @@ void PortableVision::measure_target(std::int32_t root, int w, int h, float dista
   };
   double long_px = span(ow[0], ow[1]);
   double short_px = span(ow[2], ow[3]);
-  double band_v = 0.0;
+  double band_u = 0.0, band_v = 0.0;
   if (cfg_.subpixel_extents && inner) {
     // The edge band straddles the true boundary symmetrically: its middle is the boundary.
     const double ol = long_px, il = span(iw[0], iw[1]), os = short_px, is = span(iw[2], iw[3]);
-    long_px = ol - 0.5 * edge_band(ol, il, os, is);
+    band_u = edge_band(ol, il, os, is);
+    long_px = ol - 0.5 * band_u;
     band_v = edge_band(os, is, ol, il);
     short_px = os - 0.5 * band_v;
   }
@@ -1063,6 +1064,9 @@ void PortableVision::measure_target(std::int32_t root, int w, int h, float dista
     if (s > 0.0) short_px = s;
   }
   if (cfg_.face_refinement) {
+    // the face's length first (the S refinement below reuses the face buffer for the parts)
+    const double l = have_face_ ? face_long_extent(face_x0_, face_x1_, h, mx, my, u.x(), u.y(), long_px, short_px, band_u)
+                                : long_px;
     double s = have_face_ ? face_short_extent(face_x0_, face_x1_, h, mx, my, u.x(), u.y(), long_px, short_px, band_v)
                           : short_px;
     if (s == short_px && grouped_) {
@@ -1073,6 +1077,7 @@ void PortableVision::measure_target(std::int32_t root, int w, int h, float dista
       s = face_short_extent(face_x0_, face_x1_, h, mx, my, u.x(), u.y(), long_px, short_px, band_v);
     }
     short_px = s;
+    long_px = l;
   }
   if (short_px > long_px) {  // nearly round and measured the other way: S <= L by definition
     std::swap(short_px, long_px);

@@ -193,6 +193,26 @@ double face_short_extent(const std::int16_t* face_x0, const std::int16_t* face_x
   return s < short_px - 1.0 ? s : short_px;
 }
 
+double face_long_extent(const std::int16_t* face_x0, const std::int16_t* face_x1, int h, double mx, double my,
+                        double ux, double uy, double long_px, double short_px, double band_u) noexcept {
+  if (face_x0 == nullptr || face_x1 == nullptr) return long_px;
+  const double vx = -uy, vy = ux;
+  double u0 = 1e30, u1 = -1e30, v0 = 1e30, v1 = -1e30;
+  for (int y = 0; y < h; ++y) {
+    if (face_x0[y] > face_x1[y]) continue;
+    for (int x : {static_cast<int>(face_x0[y]), static_cast<int>(face_x1[y])}) {
+      const double pu = (x - mx) * ux + (y - my) * uy, pv = (x - mx) * vx + (y - my) * vy;
+      u0 = pu < u0 ? pu : u0; u1 = pu > u1 ? pu : u1; v0 = pv < v0 ? pv : v0; v1 = pv > v1 ? pv : v1;
+    }
+  }
+  if (u1 < u0) return long_px;
+  const double fu = u1 - u0 + 1.0, fv = v1 - v0 + 1.0;  // pixel-centre extremes + one pixel
+  if (fu < 0.85 * long_px || fv < 0.5 * short_px) return long_px;
+  const double band = band_u < 0.0 ? 0.0 : (band_u > 12.0 ? 12.0 : band_u);
+  const double l = fu + band;
+  return l < long_px - 1.0 ? l : long_px;
+}
+
 bool looks_like_shadow(const VisionConfig& cfg, const float region[3], const float ground[3]) noexcept {
   const float lr = region[0] + region[1] + region[2];
   const float lg = ground[0] + ground[1] + ground[2];

@@ -107,6 +107,23 @@ TEST_CASE("face extent: the face under the laser sets S when it spans the target
   CHECK(cvs::face_short_extent(nullptr, nullptr, h, 0, 0, 1.0, 0.0, 100.0, 50.0, 4.0) == 50.0);
 }
 
+TEST_CASE("face extent: the front face of an upright box sets L when it is nearly its whole length") {
+  // an upright box: front face rows 60..159 and columns 80..139 (u = y, the long axis); its top
+  // face above (rows 48..59) makes the target 112 + 4 px tall
+  const int h = 200;
+  std::vector<std::int16_t> x0(h, 32767), x1(h, -1);
+  for (int y = 60; y < 160; ++y) { x0[y] = 80; x1[y] = 139; }
+  const double l = cvs::face_long_extent(x0.data(), x1.data(), h, 110, 104, 0.0, 1.0, 116.0, 64.0, 4.0);
+  CHECK(l == doctest::Approx(104.0));  // 100 rows + the 4 px band
+  // a bottle's body without its neck (under 85 % of the length) does not set L
+  CHECK(cvs::face_long_extent(x0.data(), x1.data(), h, 110, 104, 0.0, 1.0, 150.0, 64.0, 4.0) == 150.0);
+  // nor does a face narrower than half the target
+  std::vector<std::int16_t> n0(h, 32767), n1(h, -1);
+  for (int y = 60; y < 160; ++y) { n0[y] = 100; n1[y] = 120; }
+  CHECK(cvs::face_long_extent(n0.data(), n1.data(), h, 110, 104, 0.0, 1.0, 116.0, 64.0, 4.0) == 116.0);
+  CHECK(cvs::face_long_extent(nullptr, nullptr, h, 0, 0, 1.0, 0.0, 100.0, 50.0, 4.0) == 100.0);
+}
+
 TEST_CASE("nearly square regions are oriented by their minimum-area rectangle") {
   // a square 80 x 90 rotated by 10 degrees, as row ends
   const double th = 10.0 * 3.14159265358979 / 180.0;

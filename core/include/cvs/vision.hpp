@@ -71,6 +71,15 @@ double edge_band(double outer, double inner, double other_outer, double other_in
 double face_short_extent(const std::int16_t* face_x0, const std::int16_t* face_x1, int h, double mx, double my,
                          double ux, double uy, double long_px, double short_px, double band_v) noexcept;
 
+/// The long extent [px] of the face under the seed when that face is the target's whole length,
+/// else `long_px`. A box or a can standing on the table, seen from above its top, shows its top
+/// face (or the far half of its top ellipse) above its front; the front face alone is the
+/// object's height. The face must cover at least 85 % of the target's long extent (a bottle's
+/// body without its neck does not) and half its short one; its long extent, with the edge band
+/// `band_u` px added back, replaces `long_px` when it is smaller.
+double face_long_extent(const std::int16_t* face_x0, const std::int16_t* face_x1, int h, double mx, double my,
+                        double ux, double uy, double long_px, double short_px, double band_u) noexcept;
+
 /// The sample points of the local edge threshold around the laser spot: every second pixel of
 /// every second row in the ring from laser_spot_radius + 3 to laser_spot_radius + 19 px, inside
 /// the frame's interior. Calls fn(x, y) for each; returns how many.

@@ -41,7 +41,9 @@ struct VisionConfig {
   bool part_grouping = true;
   float part_min_solidity = 0.9f;
   /// Measure the short axis on the face under the seed when it spans the target
-  /// (face_short_extent): excludes top faces seen from above and shadows along the base.
+  /// (face_short_extent): excludes top faces seen from above and shadows along the base; and the
+  /// long axis when that face is nearly the target's whole length (face_long_extent): an
+  /// upright box's or can's front without the top face seen above it.
   bool face_refinement = true;
   /// Measure the short axis of an elongated target (L >= 3 S: a lying pen, a pen box) as the
   /// median thickness of its 1 px slices across the long axis, each from the middle of its edge

@@ -527,9 +527,10 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     have_inner = ilu > 0 && ilv > 0;
   }
   double long_px = olu, short_px = olv;
-  double band_v = 0.0;
+  double band_u = 0.0, band_v = 0.0;
   if (cfg_.subpixel_extents && have_inner) {
-    long_px = olu - 0.5 * edge_band(olu, ilu, olv, ilv);
+    band_u = edge_band(olu, ilu, olv, ilv);
+    long_px = olu - 0.5 * band_u;
     band_v = edge_band(olv, ilv, olu, ilu);
     short_px = olv - 0.5 * band_v;
   }
@@ -554,6 +555,8 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     if (s > 0.0) short_px = s;
   }
   if (cfg_.face_refinement) {
+    const double l = have_face_ ? face_long_extent(face_x0_.data(), face_x1_.data(), h, mx, my, ux, uy, long_px, short_px, band_u)
+                                : long_px;
     double s = have_face_ ? face_short_extent(face_x0_.data(), face_x1_.data(), h, mx, my, ux, uy, long_px, short_px, band_v)
                           : short_px;
     if (s == short_px && grouped_) {  // the union of the face's parts (the portable backend's)
@@ -562,6 +565,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
       s = face_short_extent(x0.data(), x1.data(), h, mx, my, ux, uy, long_px, short_px, band_v);
     }
     short_px = s;
+    long_px = l;
   }
   if (short_px > long_px) {  // nearly round and measured the other way: S <= L by definition
     std::swap(short_px, long_px);
