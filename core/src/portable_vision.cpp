@@ -1060,7 +1060,7 @@ void PortableVision::measure_target(std::int32_t root, int w, int h, float dista
         sw.offer(pu, pv, ((row[x >> 6] >> (x & 63)) & 1u) == 0);
       }
     }
-    const double s = sw.median_width();
+    const double s = sw.thickness();
     if (s > 0.0) short_px = s;
   }
   if (cfg_.face_refinement) {

@@ -6,8 +6,10 @@
 // long axis' angle (0.5 degree over 240 px is 2 px). Across each 1 px slice of the long axis the
 // target is one segment instead, bounded on either side by its edge band; the object's boundary
 // is the middle of that band (the mean of the outer and the inner extent of the slice, as for the
-// whole region in subpixel_extents). The thickness is the median over the middle 70 % of the
-// slices: caps, tips and the odd shadow patch do not move it.
+// whole region in subpixel_extents). The thickness is taken over the middle 70 % of the slices
+// (caps and tips left out) where their widths agree most: the median of the densest third of
+// them. A shadow patch or a bit of background texture joined to the outline widens the slices it
+// touches, each by its own amount; the slices that hold the object alone agree with each other.
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -17,7 +19,6 @@ namespace cvs::detail {
 constexpr double kSliceMinElongation = 3.0;  ///< targets at least this elongated (L / S) are sliced
 constexpr double kSliceMaxBandPx = 12.0;     ///< a slice whose edge band is wider has no usable interior
 constexpr double kSliceEndFraction = 0.15;   ///< slices dropped at either end of the long axis
-constexpr double kSliceQuantile = 0.5;   ///< the median: a cap or a shadow patch over part of the length moves it little
 
 /// Per-slice outer and inner extents of a target along its short axis. `buf` holds 4 * nb floats;
 /// slices are 1 px wide along the long axis, from u0 (the target's smallest long-axis coordinate).
@@ -45,9 +46,10 @@ class SliceWidths {
     }
   }
 
-  /// The median thickness [px] over the middle slices that have an interior, or -1 when fewer than
-  /// 5 of them (and fewer than 40 % of the middle slices) do. Reuses the buffer: call once.
-  double median_width() noexcept {
+  /// The thickness [px]: the median of the densest third of the widths of the middle slices that
+  /// have an interior, or -1 when fewer than 5 of them (or fewer than 40 % of the middle slices)
+  /// do. Reuses the buffer: call once.
+  double thickness() noexcept {
     int first = -1, last = -1;
     for (int i = 0; i < nb_; ++i)
       if (omin_[i] <= omax_[i]) {
@@ -69,9 +71,14 @@ class SliceWidths {
       omin_[k++] = static_cast<float>(0.5 * ((omax_[i] - omin_[i]) + (imax_[i] - imin_[i])) + 1.0);
     }
     if (k < 5 || 5 * k < 2 * n_mid) return -1.0;
-    const int q = static_cast<int>(kSliceQuantile * (k - 1) + 0.5);
-    std::nth_element(omin_, omin_ + q, omin_ + k);
-    return omin_[q];
+    std::sort(omin_, omin_ + k);
+    // the densest third of the widths: the slices that hold the object alone agree with each
+    // other; those widened by a shadow patch or a bit of texture joined to the outline do not
+    const int m = (k + 2) / 3;
+    int best = 0;
+    for (int i = 1; i + m - 1 < k; ++i)
+      if (omin_[i + m - 1] - omin_[i] < omin_[best + m - 1] - omin_[best]) best = i;
+    return omin_[best + m / 2];
   }
 
  private:

@@ -152,28 +152,37 @@ void offer_bar(cvs::detail::SliceWidths& sw, int x0, int x1, int top, int bottom
 }
 }  // namespace
 
-TEST_CASE("slice widths: the median thickness, unmoved by a shadow patch over part of the length") {
+TEST_CASE("slice widths: the thickness where the slices agree, unmoved by a shadow patch or texture") {
   std::vector<float> buf(4 * 256);
   {
     cvs::detail::SliceWidths sw(buf.data(), 256, -0.5);
     offer_bar(sw, 0, 199, 10, 33, 3);  // outer 24 px, inner 18 px: the boundary 21 px apart
-    CHECK(sw.median_width() == doctest::Approx(21.0));
+    CHECK(sw.thickness() == doctest::Approx(21.0));
   }
   {
     cvs::detail::SliceWidths sw(buf.data(), 256, -0.5);
     offer_bar(sw, 0, 199, 10, 33, 3);
     for (int x = 120; x < 170; ++x)  // a shadow patch below a quarter of the length: 6 px of band more
       for (int y = 34; y < 40; ++y) sw.offer(x, y, false);
-    CHECK(sw.median_width() == doctest::Approx(21.0));
+    CHECK(sw.thickness() == doctest::Approx(21.0));
+  }
+  {
+    // bits of background texture joined to the outline over 57 % of the middle slices, each
+    // widening its 8 slices by its own 2-9 px (the median is moved): the bar's slices still agree
+    cvs::detail::SliceWidths sw(buf.data(), 256, -0.5);
+    offer_bar(sw, 0, 199, 10, 33, 3);
+    for (int x = 60; x < 140; ++x)
+      for (int y = 34; y < 36 + (x / 8) % 8; ++y) sw.offer(x, y, false);
+    CHECK(sw.thickness() == doctest::Approx(21.0));
   }
   {
     cvs::detail::SliceWidths sw(buf.data(), 256, -0.5);
     offer_bar(sw, 0, 199, 10, 15, 3);  // all edge band (a thin dark pen): no interior, no answer
-    CHECK(sw.median_width() < 0.0);
+    CHECK(sw.thickness() < 0.0);
   }
   {
     cvs::detail::SliceWidths sw(buf.data(), 256, -0.5);
     offer_bar(sw, 0, 199, 10, 49, 14);  // bands wider than kSliceMaxBandPx are no interior either
-    CHECK(sw.median_width() < 0.0);
+    CHECK(sw.thickness() < 0.0);
   }
 }

@@ -46,7 +46,7 @@ struct VisionConfig {
   /// upright box's or can's front without the top face seen above it.
   bool face_refinement = true;
   /// Measure the short axis of an elongated target (L >= 3 S: a lying pen, a pen box) as the
-  /// median thickness of its 1 px slices across the long axis, each from the middle of its edge
+  /// thickness of its 1 px slices across the long axis (where most agree), each from the middle of its edge
   /// bands (core/src/slices.hpp), not as the projection of the whole region.
   bool slice_widths = true;
   // --- laser spot ------------------------------------------------------------------------------

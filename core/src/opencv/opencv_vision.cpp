@@ -551,7 +551,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
       for (int x = 0; x < w; ++x)
         if (t[x]) sw.offer((x - mx) * ux + (y - my) * uy, (x - mx) * vx + (y - my) * vy, e[x] == 0);
     }
-    const double s = sw.median_width();
+    const double s = sw.thickness();
     if (s > 0.0) short_px = s;
   }
   if (cfg_.face_refinement) {
