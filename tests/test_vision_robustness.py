@@ -10,6 +10,7 @@ import pytest
 import cvs_embedded as cvs
 from cvs_embedded import sim
 from cvs_embedded.sim.trials import simulate_trial
+from cvs_embedded.sim.ultrasound import SRF04
 
 CAM = cvs.Camera()
 
@@ -49,6 +50,23 @@ def test_clutter_target_is_the_object_under_the_laser_not_its_neighbours(clutter
         assert m.long_m == pytest.approx(t.silhouette_long_m, rel=0.10)
         # ... where the fill-based region took in the neighbour (more than half again as long)
         assert f.long_m > 1.5 * t.silhouette_long_m
+
+
+def test_a_bottle_keeps_its_neck_among_its_parts():
+    # the Big bottle in clutter at 0.30 m (cut by the top of the frame): its parts are grown from
+    # the label under the laser; the shoulder, the neck and the cap above it make an outline far
+    # from convex, but they are centred on the body, so they are the bottle's
+    # (the study's trial: its frames as rendered with the SRF04 model, measured at the true distance)
+    trial = simulate_trial(sim.get_object("Big bottle"), 0.30, "clutter", seed=3859242851, n_frames=10,
+                           ultrasound=SRF04())
+    a, b = cvs.Vision(CAM), cvs.Vision(CAM, backend="opencv")
+    ms = _measure(a, trial)
+    sil = np.median([f.truth.silhouette_long_m for f in trial.frames])
+    assert all(m.found for m in ms)
+    assert np.median([m.long_m for m in ms]) == pytest.approx(sil, rel=0.06)
+    assert np.median([m.short_m for m in ms]) == pytest.approx(0.08, rel=0.06)
+    for f, m in zip(trial.frames, ms):
+        assert b.measure(f.image, f.truth.distance_m).long_px == pytest.approx(m.long_px, abs=1e-3)
 
 
 @pytest.mark.parametrize("name", [c[0] for c in CLUTTER])

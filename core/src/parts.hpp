@@ -5,7 +5,8 @@
 // rebuilt instead from the non-edge regions ("parts": a label, a cap, a body, a top face) that
 // touch the face under the spot: a part joins while the union stays nearly convex (its solidity,
 // area over convex-hull area, at least `min_solidity`) and the part lies within the union's
-// columns or its rows. Another object seen beside or behind the target makes an L or a step, or
+// columns or its rows; a part above or below the union and centred on it (within 12 % of its
+// width) joins however narrow it is, as a bottle's neck and cap do. Another object seen beside or behind the target makes an L or a step, or
 // overhangs the target's corner, which a single object's parts do not; a shadow, a cap or a
 // label band keeps the outline convex. The union is kept as one span per row, from which the
 // foreground is cut down to the target (the edge bands between and around the parts included).
@@ -155,6 +156,7 @@ int grow_parts(const Run* runs, int n_runs, int h, std::int32_t seed, Eligible&&
     for (int k = 0; k < n_stats; ++k) {
       PartStat& st = stats[k];
       if (st.taken) continue;
+      bool centred = false;
       if (st.x1 < ux0 - adj || st.x0 > ux1 + adj || st.y1 < uy0 - adj || st.y0 > uy1 + adj) continue;
       // A part lies within the union's columns (a cap, a label band, a top face above or below) or
       // within its rows (the sides of a box beside a stripe); a part that overhangs both ways is
@@ -165,6 +167,11 @@ int grow_parts(const Run* runs, int n_runs, int h, std::int32_t seed, Eligible&&
         const bool in_cols = st.x0 >= ux0 - tx && st.x1 <= ux1 + tx;
         const bool in_rows = st.y0 >= uy0 - ty && st.y1 <= uy1 + ty;
         if (!in_cols && !in_rows) continue;
+        // a part above or below the union and centred on it (a neck, a lid, a cap on a bottle):
+        // the object's own, however much narrower (a bottle's outline is far from convex)
+        const int tc = (ux1 - ux0 + 1) * 3 / 25 > 4 ? (ux1 - ux0 + 1) * 3 / 25 : 4;
+        const int dc = (st.x0 + st.x1) - (ux0 + ux1);
+        centred = in_cols && !in_rows && (st.y1 < uy0 || st.y0 > uy1) && (dc < 0 ? -dc : dc) <= 2 * tc;
       }
       // touching: a run of the part within adj of the union's span of a nearby row
       bool touching = false;
@@ -187,7 +194,7 @@ int grow_parts(const Run* runs, int n_runs, int h, std::int32_t seed, Eligible&&
         if (span_empty(s)) s = Span{r.x0, r.x1};
         else { if (r.x0 < s.x0) s.x0 = r.x0; if (r.x1 > s.x1) s.x1 = r.x1; }
       }
-      if (span_solidity(tmp, y0, y1, pts) < min_solidity) continue;
+      if (!centred && span_solidity(tmp, y0, y1, pts) < min_solidity) continue;
       for (int y = y0; y <= y1; ++y) u[y] = tmp[y];
       uy0 = y0;
       uy1 = y1;
