@@ -109,6 +109,20 @@ def test_top_face_of_a_flat_box_is_not_its_height():
                                 float(np.median([m.long_m for m in ms])))) == "LM"
 
 
+@pytest.mark.parametrize("name,seed", [("Lego element", 11), ("Big cup", 13)])
+def test_upright_object_is_as_tall_as_its_front_face(name, seed):
+    # seen from 8 cm above the table, an upright box shows its top face, a cup the far half of its
+    # rim, above its front: the outline is 3-10 % taller than the object; the face under the laser
+    # is its height
+    trial = _frames(name, 0.30, "plain", seed=seed, n=4)
+    on = np.median([m.long_m for m in _measure(cvs.Vision(CAM), trial)])
+    off = np.median([m.long_m for m in _measure(cvs.Vision(CAM, config={"vision": {"face_refinement": False}}),
+                                                trial)])
+    sil = np.median([f.truth.silhouette_long_m for f in trial.frames])
+    assert off > 1.03 * sil
+    assert abs(on / sil - 1) < 0.5 * (off / sil - 1)
+
+
 @pytest.mark.parametrize("name,seed", [("Pen", 2439411649), ("Felt-tip pen 1", 2530722537)])
 def test_lying_pen_is_measured_slice_by_slice(name, seed):
     # a pen 1 cm thick at 0.30 m (about 19 px) with its shadow along its base: the outline of the
