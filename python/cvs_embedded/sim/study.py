@@ -542,8 +542,11 @@ def write_outputs(results: Sequence[TrialResult], summary: dict[str, Any], cfg: 
     vals = [summary["fig8"].get(c, 0) for c in cats]
     colors = ["0.35", "0.6", "0.8", "#c0392b", "#e67e22"]
     nz = [(c, v, col) for c, v, col in zip(cats, vals, colors) if v]
-    a1.pie([v for _, v, _ in nz], labels=[f"{c}\n{100 * v / max(sum(vals), 1):.1f}%" for c, v, _ in nz],
-           colors=[col for *_, col in nz], startangle=90, counterclock=False)
+    # the shares go in the legend: the small wedges' labels would overlap on the pie
+    wedges, _ = a1.pie([v for _, v, _ in nz], colors=[col for *_, col in nz], startangle=90, counterclock=False,
+                       wedgeprops={"edgecolor": "white", "linewidth": 0.8})
+    a1.legend(wedges, [f"{c}: {100 * v / max(sum(vals), 1):.1f} %" for c, v, _ in nz], loc="lower center",
+              bbox_to_anchor=(0.5, -0.18), fontsize=9, frameon=False)
     a1.set_title("Estimation outcome (cf. the paper's Fig. 8: 84 / 3 / 3 %)")
     groups = [k for k in summary["groups"] if k.startswith("condition") or k.startswith("distance")]
     x = np.arange(len(groups) + 1)
@@ -552,9 +555,10 @@ def write_outputs(results: Sequence[TrialResult], summary: dict[str, Any], cfg: 
         ys = [PAPER[m]] + [summary["groups"][k][m] for k in groups]
         a2.bar(x + (i - 1) * w, ys, w, label=METRIC_TITLES[m])
     a2.set_xticks(x, ["paper"] + [k.replace("condition ", "").replace("distance ", "") for k in groups], rotation=20)
-    a2.set_ylim(0, 105)
+    a2.set_ylim(0, 118)
+    a2.set_yticks(range(0, 101, 20))
     a2.set_ylabel("%")
-    a2.legend(loc="lower left")
+    a2.legend(loc="upper center", ncol=3, fontsize=9, frameon=False)
     a2.set_title("Accuracy by condition and distance")
     fig.tight_layout()
     p = out / "fig8.png"
