@@ -19,6 +19,8 @@ namespace cvs::detail {
 constexpr double kSliceMinElongation = 3.0;  ///< targets at least this elongated (L / S) are sliced
 constexpr double kSliceMaxBandPx = 12.0;     ///< a slice whose edge band is wider has no usable interior
 constexpr double kSliceEndFraction = 0.15;   ///< slices dropped at either end of the long axis
+constexpr double kSliceAgreePx = 2.0;         ///< the densest third agrees within this many px ...
+constexpr double kSliceAgreeFraction = 0.1;   ///< ... or this fraction of its width, else the median
 
 /// Per-slice outer and inner extents of a target along its short axis. `buf` holds 4 * nb floats;
 /// slices are 1 px wide along the long axis, from u0 (the target's smallest long-axis coordinate).
@@ -47,8 +49,9 @@ class SliceWidths {
   }
 
   /// The thickness [px]: the median of the densest third of the widths of the middle slices that
-  /// have an interior, or -1 when fewer than 5 of them (or fewer than 40 % of the middle slices)
-  /// do. Reuses the buffer: call once.
+  /// have an interior when that third agrees (within 2 px or 10 %), else the median of them all;
+  /// -1 when fewer than 5 slices (or fewer than 40 % of the middle slices) have an interior.
+  /// Reuses the buffer: call once.
   double thickness() noexcept {
     int first = -1, last = -1;
     for (int i = 0; i < nb_; ++i)
@@ -78,7 +81,11 @@ class SliceWidths {
     int best = 0;
     for (int i = 1; i + m - 1 < k; ++i)
       if (omin_[i + m - 1] - omin_[i] < omin_[best + m - 1] - omin_[best]) best = i;
-    return omin_[best + m / 2];
+    // an object of one thickness: its slices agree within a few pixels. A tapered one (a cone, a
+    // tapering bottle) has no such cluster: its thickness is the median slice's
+    const double spread = omin_[best + m - 1] - omin_[best], at = omin_[best + m / 2];
+    if (spread <= (kSliceAgreePx > kSliceAgreeFraction * at ? kSliceAgreePx : kSliceAgreeFraction * at)) return at;
+    return omin_[k / 2];
   }
 
  private:

@@ -176,6 +176,18 @@ TEST_CASE("slice widths: the thickness where the slices agree, unmoved by a shad
     CHECK(sw.thickness() == doctest::Approx(21.0));
   }
   {
+    // a tapered object (20 px thick at one end, 40 at the other): no third of its slices agrees,
+    // and its thickness is the median slice's (30 px in the middle), not its thinnest third's
+    cvs::detail::SliceWidths sw(buf.data(), 256, -0.5);
+    for (int x = 0; x < 200; ++x) {
+      const int half = 10 + x / 20;  // 10 .. 19
+      for (int y = 100 - half; y <= 100 + half; ++y) sw.offer(x, y, y >= 100 - half + 3 && y <= 100 + half - 3);
+    }
+    const double t = sw.thickness();
+    CHECK(t > 26.0);
+    CHECK(t < 32.0);
+  }
+  {
     cvs::detail::SliceWidths sw(buf.data(), 256, -0.5);
     offer_bar(sw, 0, 199, 10, 15, 3);  // all edge band (a thin dark pen): no interior, no answer
     CHECK(sw.thickness() < 0.0);
