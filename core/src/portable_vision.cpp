@@ -1007,6 +1007,7 @@ void PortableVision::measure_target(std::int32_t root, int w, int h, float dista
                          ExtremeWindow(ov1, true)};
   ExtremeWindow iw[4] = {ExtremeWindow(iu0, false), ExtremeWindow(iu1, true), ExtremeWindow(iv0, false),
                          ExtremeWindow(iv1, true)};
+  double u_min = 1e30;  // the region's smallest long-axis coordinate (the first slice)
   for (std::int32_t i = 0; i < n_runs_; ++i) {
     const Run& r = runs_[i];
     if (r.parent != root) continue;
@@ -1014,6 +1015,7 @@ void PortableVision::measure_target(std::int32_t root, int w, int h, float dista
     for (int x : {static_cast<int>(r.x0), static_cast<int>(r.x1)}) {
       project(x, r.y, pu, pv);
       ow[0].offer(pu); ow[1].offer(pu); ow[2].offer(pv); ow[3].offer(pv);
+      u_min = std::min(u_min, pu);
     }
     int first, last;
     if (inner && clear_span(edges_ + static_cast<std::size_t>(r.y) * cur_words_, r.x0, r.x1, first, last)) {
@@ -1039,17 +1041,7 @@ void PortableVision::measure_target(std::int32_t root, int w, int h, float dista
   }
   if (cfg_.slice_widths && inner && long_px >= detail::kSliceMinElongation * short_px) {
     // an elongated target: its thickness slice by slice (core/src/slices.hpp)
-    double u0 = 1e30;
-    for (std::int32_t i = 0; i < n_runs_; ++i) {
-      const Run& r = runs_[i];
-      if (r.parent != root) continue;
-      double pu, pv;
-      for (int x : {static_cast<int>(r.x0), static_cast<int>(r.x1)}) {
-        project(x, r.y, pu, pv);
-        u0 = std::min(u0, pu);
-      }
-    }
-    detail::SliceWidths sw(prof_, prof_bins_, u0 - 0.5);
+    detail::SliceWidths sw(prof_, prof_bins_, u_min - 0.5);
     for (std::int32_t i = 0; i < n_runs_; ++i) {
       const Run& r = runs_[i];
       if (r.parent != root) continue;

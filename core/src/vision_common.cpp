@@ -165,17 +165,24 @@ void profile_range(float* d, int nb, float fraction, bool cut_plateaus, int& lo,
   if (new_lo <= new_hi) { lo = new_lo; hi = new_hi; }
 }
 
+namespace {
+constexpr double kMaxBand = 12.0;  ///< wider than this, outer minus inner extent is no edge band
+}  // namespace
+
 double edge_band(double outer, double inner, double other_outer, double other_inner) noexcept {
-  constexpr double kMaxBand = 12.0, kDefaultBand = 4.0;
+  constexpr double kDefaultBand = 4.0;
   const double d = outer - inner, e = other_outer - other_inner;
   if (d >= 0.0 && d <= kMaxBand) return d;
   if (e >= 0.0 && e <= kMaxBand) return e;
   return kDefaultBand;
 }
 
-double face_short_extent(const std::int16_t* face_x0, const std::int16_t* face_x1, int h, double mx, double my,
-                         double ux, double uy, double long_px, double short_px, double band_v) noexcept {
-  if (face_x0 == nullptr || face_x1 == nullptr) return short_px;
+namespace {
+/// The extents [px] of the face given by its row spans along u and v = (-uy, ux): pixel-centre
+/// extremes + one pixel. False when the face has no pixel.
+bool face_extents(const std::int16_t* face_x0, const std::int16_t* face_x1, int h, double mx, double my, double ux,
+                  double uy, double& fu, double& fv) noexcept {
+  if (face_x0 == nullptr || face_x1 == nullptr) return false;
   const double vx = -uy, vy = ux;
   double u0 = 1e30, u1 = -1e30, v0 = 1e30, v1 = -1e30;
   for (int y = 0; y < h; ++y) {
@@ -185,31 +192,30 @@ double face_short_extent(const std::int16_t* face_x0, const std::int16_t* face_x
       u0 = pu < u0 ? pu : u0; u1 = pu > u1 ? pu : u1; v0 = pv < v0 ? pv : v0; v1 = pv > v1 ? pv : v1;
     }
   }
-  if (u1 < u0) return short_px;
-  const double fu = u1 - u0 + 1.0, fv = v1 - v0 + 1.0;  // pixel-centre extremes + one pixel
+  if (u1 < u0) return false;
+  fu = u1 - u0 + 1.0;
+  fv = v1 - v0 + 1.0;
+  return true;
+}
+
+double clamp_band(double band) noexcept { return band < 0.0 ? 0.0 : (band > kMaxBand ? kMaxBand : band); }
+}  // namespace
+
+double face_short_extent(const std::int16_t* face_x0, const std::int16_t* face_x1, int h, double mx, double my,
+                         double ux, double uy, double long_px, double short_px, double band_v) noexcept {
+  double fu, fv;
+  if (!face_extents(face_x0, face_x1, h, mx, my, ux, uy, fu, fv)) return short_px;
   if (fu < 0.6 * long_px || fv < 0.5 * short_px) return short_px;
-  const double band = band_v < 0.0 ? 0.0 : (band_v > 12.0 ? 12.0 : band_v);
-  const double s = fv + band;
+  const double s = fv + clamp_band(band_v);
   return s < short_px - 1.0 ? s : short_px;
 }
 
 double face_long_extent(const std::int16_t* face_x0, const std::int16_t* face_x1, int h, double mx, double my,
                         double ux, double uy, double long_px, double short_px, double band_u) noexcept {
-  if (face_x0 == nullptr || face_x1 == nullptr) return long_px;
-  const double vx = -uy, vy = ux;
-  double u0 = 1e30, u1 = -1e30, v0 = 1e30, v1 = -1e30;
-  for (int y = 0; y < h; ++y) {
-    if (face_x0[y] > face_x1[y]) continue;
-    for (int x : {static_cast<int>(face_x0[y]), static_cast<int>(face_x1[y])}) {
-      const double pu = (x - mx) * ux + (y - my) * uy, pv = (x - mx) * vx + (y - my) * vy;
-      u0 = pu < u0 ? pu : u0; u1 = pu > u1 ? pu : u1; v0 = pv < v0 ? pv : v0; v1 = pv > v1 ? pv : v1;
-    }
-  }
-  if (u1 < u0) return long_px;
-  const double fu = u1 - u0 + 1.0, fv = v1 - v0 + 1.0;  // pixel-centre extremes + one pixel
+  double fu, fv;
+  if (!face_extents(face_x0, face_x1, h, mx, my, ux, uy, fu, fv)) return long_px;
   if (fu < 0.85 * long_px || fv < 0.5 * short_px) return long_px;
-  const double band = band_u < 0.0 ? 0.0 : (band_u > 12.0 ? 12.0 : band_u);
-  const double l = fu + band;
+  const double l = fu + clamp_band(band_u);
   return l < long_px - 1.0 ? l : long_px;
 }
 
