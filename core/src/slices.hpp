@@ -8,7 +8,7 @@
 // is the middle of that band (the mean of the outer and the inner extent of the slice, as for the
 // whole region in subpixel_extents). The thickness is taken over the middle 70 % of the slices
 // (caps and tips left out) where their widths agree most: the median of the densest third of
-// them. A shadow patch or a bit of background texture joined to the outline widens the slices it
+// them (the median slice when no third agrees, as on a tapered object). A shadow patch or a bit of background texture joined to the outline widens the slices it
 // touches, each by its own amount; the slices that hold the object alone agree with each other.
 #pragma once
 #include <algorithm>
