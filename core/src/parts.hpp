@@ -6,9 +6,9 @@
 // touch the face under the spot: a part joins while the union stays nearly convex (its solidity,
 // area over convex-hull area, at least `min_solidity`) and the part lies within the union's
 // columns or its rows; a part above or below the union and centred on it (within 12 % of its
-// width) joins however narrow it is, as a bottle's neck and cap do. Another object seen beside or behind the target makes an L or a step, or
-// overhangs the target's corner, which a single object's parts do not; a shadow, a cap or a
-// label band keeps the outline convex. The union is kept as one span per row, from which the
+// width) joins however narrow it is, as a bottle's neck and cap do. Another object seen beside
+// or behind the target makes an L or a step, or overhangs the target's corner, which a single
+// object's parts do not; a shadow, a cap or a label band keeps the outline convex. The union is kept as one span per row, from which the
 // foreground is cut down to the target (the edge bands between and around the parts included).
 #pragma once
 #include <cstdint>
