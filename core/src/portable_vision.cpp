@@ -816,7 +816,8 @@ std::int32_t PortableVision::pick_target(int w, int h, float sx, float sy) noexc
   return root;
 }
 
-void PortableVision::measure_target(std::int32_t root, int w, int h, float distance_m, Measurement& m) noexcept {
+void PortableVision::measure_target(const ImageView& f, std::int32_t root, float distance_m, Measurement& m) noexcept {
+  const int w = f.width, h = f.height;
   // moments of the region from its runs (closed forms per run)
   double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
   bool truncated = false;
@@ -1052,7 +1053,28 @@ void PortableVision::measure_target(std::int32_t root, int w, int h, float dista
         sw.offer(pu, pv, ((row[x >> 6] >> (x & 63)) & 1u) == 0);
       }
     }
-    const double s = sw.thickness();
+    double s = sw.thickness();
+    // edge to edge across the columns (rows) of the target, where the gradient peaks
+    const bool cols = std::fabs(u.x()) >= std::fabs(u.y());
+    const int n = cols ? w : h, len = cols ? h : w;
+    float* lo = prof_;
+    float* hi = prof_ + n;
+    for (int i = 0; i < n; ++i) { lo[i] = 1e30f; hi[i] = -1e30f; }
+    for (std::int32_t i = 0; i < n_runs_; ++i) {
+      const Run& r = runs_[i];
+      if (r.parent != root) continue;
+      if (cols) {
+        for (int x = r.x0; x <= r.x1; ++x) { lo[x] = std::min(lo[x], static_cast<float>(r.y)); hi[x] = std::max(hi[x], static_cast<float>(r.y)); }
+      } else {
+        lo[r.y] = std::min(lo[r.y], static_cast<float>(r.x0));
+        hi[r.y] = std::max(hi[r.y], static_cast<float>(r.x1));
+      }
+    }
+    const auto t2 = static_cast<std::int32_t>(static_cast<double>(m.edge_threshold) * m.edge_threshold);
+    const double pk = detail::peak_thickness(lo, hi, n, len, std::atan2(u.y(), u.x()), t2, [&](int line, int j) {
+      return cols ? detail::grad2_at(f, line, j) : detail::grad2_at(f, j, line);
+    }, prof_ + 2 * n);
+    if (pk > 0.0) s = pk;
     if (s > 0.0) short_px = s;
   }
   if (cfg_.face_refinement) {
@@ -1176,8 +1198,8 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
   // gradients on the face around the spot; the parts stage then keeps the texture out.
   if (spot.found && (!m.found ? (m.reason == Reason::NoRegion || m.reason == Reason::RegionTooSmall)
                               : is_spot_only(spot, m.long_px))) {
-    const float t2 = local_threshold(f, spot);
-    if (t2 < 0.7f * threshold) {
+    const float t2 = cfg_.edge_noise_factor > 0.0f ? retry_threshold(cfg_, threshold, face_median_gradient(f, spot)) : 0.0f;
+    if (t2 > 0.0f) {
       Measurement m2 = m;
       m2.found = false;
       m2.reason = Reason::None;
@@ -1194,11 +1216,7 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
   return m;
 }
 
-float PortableVision::local_threshold(const ImageView& f, const LaserSpot& spot) noexcept {
-  // the retry may go below edge_threshold_min, down to half of it: it only runs when the object's
-  // outline was lost at the first threshold (a grey cup before a grey wall)
-  const float tmin = 0.5f * cfg_.edge_threshold_min;
-  if (cfg_.edge_noise_factor <= 0.0f) return cfg_.edge_threshold_min;  // a fixed threshold: no retry
+float PortableVision::face_median_gradient(const ImageView& f, const LaserSpot& spot) noexcept {
   const int cap = (max_w_ / kSampleColStep + 1) * (max_h_ / kSampleRowStep + 1);
   int n = 0;
   const std::ptrdiff_t cs = f.channel_stride;
@@ -1215,10 +1233,9 @@ float PortableVision::local_threshold(const ImageView& f, const LaserSpot& spot)
     }
     hist_[n++] = static_cast<std::uint32_t>(m2);
   });
-  if (n < 16) return tmin;
+  if (n < 16) return -1.0f;
   std::nth_element(hist_, hist_ + n / 2, hist_ + n);
-  const float t = cfg_.edge_noise_factor * std::sqrt(static_cast<float>(hist_[n / 2]));
-  return t > tmin ? t : tmin;
+  return std::sqrt(static_cast<float>(hist_[n / 2]));
 }
 
 void PortableVision::attempt(const ImageView& f, const LaserSpot& spot, float threshold, float distance_m,
@@ -1254,7 +1271,7 @@ void PortableVision::attempt(const ImageView& f, const LaserSpot& spot, float th
   }
   if (root < 0) { m.reason = Reason::NoRegion; return; }
   stage_mark(6);
-  measure_target(root, f.width, f.height, distance_m, m);
+  measure_target(f, root, distance_m, m);
   stage_mark(7);
   if (m.found) target_root_ = root;
 }

@@ -1,4 +1,5 @@
 // Pieces shared by both backends: configuration checks, laser spot, pinhole metric size.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <initializer_list>
@@ -229,6 +230,18 @@ bool looks_like_shadow(const VisionConfig& cfg, const float region[3], const flo
     if (std::fabs(region[c] / lr - ground[c] / lg) > cfg.shadow_chroma_tolerance) return false;
   }
   return true;
+}
+
+float retry_threshold(const VisionConfig& cfg, float threshold, float face_median) noexcept {
+  if (cfg.edge_noise_factor <= 0.0f) return 0.0f;  // a fixed threshold: no retry
+  const float tmin = 0.5f * cfg.edge_threshold_min;
+  float t = tmin;
+  if (face_median >= 0.0f) {
+    const float noise = cfg.edge_noise_factor * face_median;
+    const float floor = std::max(tmin, 2.0f * face_median);
+    t = std::max(floor, std::min(noise, 0.7f * threshold));
+  }
+  return t <= 0.75f * threshold ? t : 0.0f;
 }
 
 bool is_spot_only(const LaserSpot& spot, float long_px) noexcept {

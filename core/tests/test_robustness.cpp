@@ -1,8 +1,10 @@
 // The robustness pieces of the vision core, each against a case worked by hand: the distance
 // consensus, the profile range with its plateau cut, the shadow colour test, the face extent and
-// the orientation of nearly square regions, the slice thickness of elongated targets.
+// the orientation of nearly square regions, the slice and the edge-to-edge thickness of
+// elongated targets.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -197,4 +199,71 @@ TEST_CASE("slice widths: the thickness where the slices agree, unmoved by a shad
     offer_bar(sw, 0, 199, 10, 49, 14);  // bands wider than kSliceMaxBandPx are no interior either
     CHECK(sw.thickness() < 0.0);
   }
+}
+
+namespace {
+// A bar across the frame, `top` .. `bottom` (real edges), blurred: the profile across it is
+// `fg` inside and `bg` outside, with a linear ramp of `ramp` px centred on each edge; `shade`
+// adds a darkening ramp inside (a round object's shading) from `top` + 3 to the middle.
+struct BarImage {
+  int w, h;
+  std::vector<std::uint8_t> px;
+  struct View {
+    const std::uint8_t* data;
+    int w;
+    std::ptrdiff_t channel_stride = 1;
+    const std::uint8_t* pixel(int x, int y) const { return data + 3 * (static_cast<std::ptrdiff_t>(y) * w + x); }
+  };
+  BarImage(int w_, int h_, double top, double bottom, double ramp, int fg, int bg, int shade = 0) : w(w_), h(h_) {
+    px.resize(static_cast<std::size_t>(3 * w * h));
+    for (int y = 0; y < h; ++y) {
+      const double c = y;  // pixel centre
+      auto inside = [&](double e, double dir) {  // 0 outside .. 1 inside across edge e
+        const double t = 0.5 + dir * (c - e) / ramp;
+        return t < 0 ? 0.0 : (t > 1 ? 1.0 : t);
+      };
+      const double a = std::min(inside(top, 1.0), inside(bottom, -1.0));
+      double v = bg + a * (fg - bg);
+      const double mid = 0.5 * (top + bottom);
+      if (shade && c > top + 3 && c < mid) v -= shade * (c - top - 3) / (mid - top - 3);
+      for (int x = 0; x < w; ++x)
+        for (int k = 0; k < 3; ++k) px[static_cast<std::size_t>(3 * (y * w + x) + k)] = static_cast<std::uint8_t>(std::lround(v));
+    }
+  }
+  View view() const { return View{px.data(), w}; }
+};
+
+double bar_thickness(const BarImage& im, float mask_top, float mask_bottom, std::int32_t t2) {
+  std::vector<float> lo(static_cast<std::size_t>(im.w), mask_top), hi(static_cast<std::size_t>(im.w), mask_bottom),
+      out(static_cast<std::size_t>(im.w));
+  const auto v = im.view();
+  return cvs::detail::peak_thickness(lo.data(), hi.data(), im.w, im.h, 0.0, t2,
+                                     [&](int line, int j) { return cvs::detail::grad2_at(v, line, j); }, out.data());
+}
+}  // namespace
+
+TEST_CASE("edge-to-edge thickness: the gradient peaks of the outline, whatever the band") {
+  // a thin dark pen, 11 px, edges 4 px wide: the band at a low threshold covers it all
+  const BarImage pen(120, 60, 24.5, 35.5, 4.0, 40, 200);
+  CHECK(bar_thickness(pen, 21, 39, 48 * 48) == doctest::Approx(11.0).epsilon(0.03));
+  // the mask's extent reaching a few px beyond the edge band does not move the peaks
+  CHECK(bar_thickness(pen, 19, 41, 48 * 48) == doctest::Approx(11.0).epsilon(0.03));
+  // a soft top edge against a table of nearly its colour, steeper shading inside: the outermost
+  // peak above the threshold is the edge, not the strongest one
+  const BarImage lit(120, 80, 20.5, 50.5, 2.0, 170, 150, 150);
+  CHECK(bar_thickness(lit, 18, 53, 48 * 48) == doctest::Approx(30.0).epsilon(0.05));
+  // slanted by 30 degrees: the column distance times cos(30)
+  {
+    std::vector<float> lo(120, 21), hi(120, 39), out(120);
+    const auto v = pen.view();
+    const double t = cvs::detail::peak_thickness(lo.data(), hi.data(), 120, 60, 0.5235987756, 48 * 48,
+                                                 [&](int line, int j) { return cvs::detail::grad2_at(v, line, j); },
+                                                 out.data());
+    CHECK(t == doctest::Approx(11.0 * 0.8660254).epsilon(0.03));
+  }
+  // nothing above the threshold (a flat frame), or a target at the frame's last row: no answer,
+  // and no scan past the frame
+  const BarImage flat(60, 40, 10.0, 20.0, 2.0, 120, 120);
+  CHECK(bar_thickness(flat, 8, 22, 48 * 48) < 0.0);
+  CHECK(bar_thickness(flat, 39, 39, 48 * 48) < 0.0);
 }

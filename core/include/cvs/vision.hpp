@@ -104,6 +104,16 @@ int for_each_local_sample(const LaserSpot& spot, int w, int h, Fn&& fn) noexcept
   return n;
 }
 
+/// The edge threshold of the retry when the first attempt lost the target (no region, or only the
+/// laser spot's halo), or 0 for no retry. `face_median` is the median gradient magnitude on the
+/// face around the spot (for_each_local_sample), negative when too few samples. The retry runs at
+/// edge_noise_factor times the face's median gradient, but at most at 0.7 of `threshold` (texture
+/// on the table can set a threshold whose noise multiple is near the face's own, and the weak side
+/// of the object's outline lies between the two) and never below twice the face's median
+/// gradient (below it, the face's noise breaks the face up) nor below half edge_threshold_min.
+/// A threshold above 0.75 of `threshold` is no retry at all.
+float retry_threshold(const VisionConfig& cfg, float threshold, float face_median) noexcept;
+
 /// The target found is only the laser spot's own outline (its halo closed on itself): the edges
 /// around the object were too weak for the threshold, and its face leaked into the background.
 bool is_spot_only(const LaserSpot& spot, float long_px) noexcept;
@@ -191,11 +201,11 @@ class PortableVision final : public VisionEngine {
   void reject_shadows(const ImageView& f, std::int32_t seed_root, std::int32_t keep) noexcept;
   bool looks_merged(std::int32_t root, int w, int h) noexcept;
   void attempt(const ImageView& f, const LaserSpot& spot, float threshold, float distance_m, Measurement& m) noexcept;
-  float local_threshold(const ImageView& f, const LaserSpot& spot) noexcept;
+  float face_median_gradient(const ImageView& f, const LaserSpot& spot) noexcept;
   void restrict_to_parts(int w, int h) noexcept;
   bool label_foreground(int w, int h) noexcept;   // runs of the opened foreground
   std::int32_t pick_target(int w, int h, float sx, float sy) noexcept;
-  void measure_target(std::int32_t root, int w, int h, float distance_m, Measurement& m) noexcept;
+  void measure_target(const ImageView& f, std::int32_t root, float distance_m, Measurement& m) noexcept;
 
   CameraModel cam_{};
   VisionConfig cfg_{};

@@ -551,7 +551,27 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
       for (int x = 0; x < w; ++x)
         if (t[x]) sw.offer((x - mx) * ux + (y - my) * uy, (x - mx) * vx + (y - my) * vy, e[x] == 0);
     }
-    const double s = sw.thickness();
+    double s = sw.thickness();
+    // edge to edge across the columns (rows) of the target (the portable backend's)
+    const bool cols = std::fabs(ux) >= std::fabs(uy);
+    const int n = cols ? w : h, len = cols ? h : w;
+    std::vector<float> lo(static_cast<std::size_t>(n), 1e30f), hi(static_cast<std::size_t>(n), -1e30f),
+        widths(static_cast<std::size_t>(n));
+    for (int y = 0; y < h; ++y) {
+      const std::uint8_t* t = target_.ptr<std::uint8_t>(y);
+      for (int x = 0; x < w; ++x) {
+        if (!t[x]) continue;
+        const int i = cols ? x : y;
+        const float j = static_cast<float>(cols ? y : x);
+        lo[i] = std::min(lo[i], j);
+        hi[i] = std::max(hi[i], j);
+      }
+    }
+    const auto t2 = static_cast<std::int32_t>(static_cast<double>(m.edge_threshold) * m.edge_threshold);
+    const double pk = detail::peak_thickness(lo.data(), hi.data(), n, len, std::atan2(uy, ux), t2, [&](int line, int j) {
+      return cols ? detail::grad2_at(f, line, j) : detail::grad2_at(f, j, line);
+    }, widths.data());
+    if (pk > 0.0) s = pk;
     if (s > 0.0) short_px = s;
   }
   if (cfg_.face_refinement) {
@@ -617,17 +637,18 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   // the portable backend's retry at the threshold of the face around the spot
   if (spot.found && (!first.found ? (first.reason == Reason::NoRegion || first.reason == Reason::RegionTooSmall)
                                   : is_spot_only(spot, first.long_px))) {
-    float t_local = cfg_.edge_threshold_min;  // a fixed threshold (no noise factor): no retry
+    float t_local = 0.0f;
     if (cfg_.edge_noise_factor > 0.0f) {
-      t_local = 0.5f * cfg_.edge_threshold_min;
       std::vector<float> samples;
       for_each_local_sample(spot, w, h, [&](int x, int y) { samples.push_back(mag2_.at<float>(y, x)); });
+      float face_median = -1.0f;
       if (samples.size() >= 16) {
         std::nth_element(samples.begin(), samples.begin() + samples.size() / 2, samples.end());
-        t_local = std::max(t_local, cfg_.edge_noise_factor * std::sqrt(samples[samples.size() / 2]));
+        face_median = std::sqrt(samples[samples.size() / 2]);
       }
+      t_local = retry_threshold(cfg_, threshold, face_median);
     }
-    if (t_local < 0.7f * threshold) {
+    if (t_local > 0.0f) {
       Measurement m2 = first;
       m2.found = false;
       m2.reason = Reason::None;
