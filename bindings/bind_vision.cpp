@@ -191,6 +191,10 @@ void bind_vision(nb::module_& m) {
       .def_rw("round_sag_fraction", &cvs::VisionConfig::round_sag_fraction)
       .def_rw("distance_min_m", &cvs::VisionConfig::distance_min_m)
       .def_rw("distance_max_m", &cvs::VisionConfig::distance_max_m)
+      .def_rw("ranger_parallax", &cvs::VisionConfig::ranger_parallax)
+      .def_rw("ranger_x_m", &cvs::VisionConfig::ranger_x_m)
+      .def_rw("ranger_y_m", &cvs::VisionConfig::ranger_y_m)
+      .def_rw("ranger_z_m", &cvs::VisionConfig::ranger_z_m)
       .def("is_valid", [](const cvs::VisionConfig& c) { return c.validate() == cvs::Status::Ok; });
 
   nb::class_<cvs::Measurement>(m, "Measurement", "One frame's measurement (core struct).")

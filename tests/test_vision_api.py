@@ -150,3 +150,27 @@ def test_camera_scaled_keeps_the_field_of_view():
     f = render(SyntheticObject(0.03, 0.12, "rect", 0.0, color_bgr=(150, 60, 30)), 0.4, c, seed=1)
     m = cvs.Vision(c).measure(f, 0.4)
     assert m.long_m == pytest.approx(0.12, rel=0.03)
+
+
+@pytest.mark.parametrize("backend", ["portable", "opencv"])
+def test_ranger_parallax_sizes_the_target_at_its_depth(frame, backend):
+    # the ranger 3 cm to the right of the lens and 8 cm above it: the target (near the image
+    # centre) at depth 0.30 m is sqrt(0.30^2 + 0.03^2 + 0.08^2) from it, give or take the
+    # centroid's small offset from the axis
+    cfg = {"vision": {"ranger_parallax": True, "ranger_x_m": 0.03, "ranger_y_m": -0.08, "ranger_z_m": 0.0}}
+    v = cvs.Vision(CAM, config=cfg, backend=backend)
+    plain = cvs.Vision(CAM, backend=backend).measure(frame, 0.30)
+    r = float(np.sqrt(0.30**2 + 0.03**2 + 0.08**2))
+    m = v.measure(frame, r)
+    assert m.found
+    assert m.distance_m == pytest.approx(0.30, abs=0.004)
+    assert m.distance_m < r
+    assert m.short_px == pytest.approx(plain.short_px, abs=1e-4)  # the pixels do not change
+    assert m.long_m == pytest.approx(plain.long_m * m.distance_m / 0.30, rel=1e-4)
+    # off (the default), the distance given is the depth, whatever the ranger's mount
+    assert cvs.Vision(CAM, backend=backend).measure(frame, r).distance_m == pytest.approx(r)
+
+
+def test_ranger_offset_out_of_range_is_a_config_error():
+    with pytest.raises(cvs.ConfigError, match="ranger_y_m"):
+        cvs.Vision(CAM, config={"vision": {"ranger_y_m": 0.8}})

@@ -54,4 +54,16 @@ bool agrees_with(const DistanceConsensus& c, float reading, float gap_m, float g
   return std::fabs(reading - c.distance_m) <= 2.0f * tolerance(c.distance_m, gap_m, gap_fraction);
 }
 
+float range_to_depth(const CameraModel& cam, float ox_m, float oy_m, float oz_m, float range_m, float px,
+                     float py) noexcept {
+  const double xn = (static_cast<double>(px) - cam.cx) / cam.fx, yn = (static_cast<double>(py) - cam.cy) / cam.fy;
+  const double ox = ox_m, oy = oy_m, oz = oz_m, r = range_m;
+  const double a = xn * xn + yn * yn + 1.0;
+  const double b = xn * ox + yn * oy + oz;  // half the linear coefficient, sign flipped
+  const double disc = b * b - a * (ox * ox + oy * oy + oz * oz - r * r);
+  if (!(disc >= 0.0) || !std::isfinite(disc)) return range_m;
+  const double z = (b + std::sqrt(disc)) / a;
+  return z > 0.0 && std::isfinite(z) ? static_cast<float>(z) : range_m;
+}
+
 }  // namespace cvs

@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "cvs/distance.hpp"
 #include "cvs/vision.hpp"
 #include "axes_refine.hpp"
 #include "parts.hpp"
@@ -1111,8 +1112,14 @@ void PortableVision::measure_target(const ImageView& f, std::int32_t root, float
   if (angle <= -kPi / 2) angle += kPi;
   if (angle > kPi / 2) angle -= kPi;
   m.angle_rad = static_cast<float>(angle);
-  m.long_m = extent_to_metres(cam_, m.long_px, static_cast<float>(u.x()), static_cast<float>(u.y()), distance_m);
-  m.short_m = extent_to_metres(cam_, m.short_px, static_cast<float>(v.x()), static_cast<float>(v.y()), distance_m);
+  // a ranger's range: the depth of the target's centroid at it
+  const float depth_m = cfg_.ranger_parallax
+                            ? range_to_depth(cam_, cfg_.ranger_x_m, cfg_.ranger_y_m, cfg_.ranger_z_m, distance_m, m.centroid_x,
+                                             m.centroid_y)
+                            : distance_m;
+  m.distance_m = depth_m;
+  m.long_m = extent_to_metres(cam_, m.long_px, static_cast<float>(u.x()), static_cast<float>(u.y()), depth_m);
+  m.short_m = extent_to_metres(cam_, m.short_px, static_cast<float>(v.x()), static_cast<float>(v.y()), depth_m);
   // the outline probe of the depth model
   OutlineProbe pr{};
   pr.centre_x = m.centroid_x;
@@ -1146,7 +1153,7 @@ void PortableVision::measure_target(const ImageView& f, std::int32_t root, float
   };
   pr.width_low = width_at(top_y + (85 * (bottom_y - top_y)) / 100);
   pr.width_mid = width_at(top_y + (bottom_y - top_y) / 2);
-  m.depth_factor = round_object_factor(cam_, cfg_, distance_m, m.short_m, m.angle_rad, truncated, pr);
+  m.depth_factor = round_object_factor(cam_, cfg_, depth_m, m.short_m, m.angle_rad, truncated, pr);
   m.short_m *= m.depth_factor;
 }
 

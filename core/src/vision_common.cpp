@@ -27,6 +27,8 @@ Status VisionConfig::validate() const noexcept {
   if (!(laser_search_fraction > 0.0f && laser_search_fraction <= 1.0f)) return Status::InvalidArgument;
   if (!(distance_min_m > 0.0f && distance_min_m < distance_max_m && std::isfinite(distance_max_m)))
     return Status::InvalidArgument;
+  for (float o : {ranger_x_m, ranger_y_m, ranger_z_m})
+    if (!(std::fabs(o) <= 0.5f)) return Status::InvalidArgument;  // also rejects NaN
   return Status::Ok;
 }
 

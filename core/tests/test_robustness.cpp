@@ -267,3 +267,19 @@ TEST_CASE("edge-to-edge thickness: the gradient peaks of the outline, whatever t
   CHECK(bar_thickness(flat, 8, 22, 48 * 48) < 0.0);
   CHECK(bar_thickness(flat, 39, 39, 48 * 48) < 0.0);
 }
+
+TEST_CASE("range to depth: the ranger's offset and the target's ray") {
+  const cvs::CameraModel cam;  // 640 x 480, f = 554.3, centre (319.5, 239.5)
+  // on the axis, the ranger 3 cm to the side: r = sqrt(z^2 + 0.03^2)
+  CHECK(cvs::range_to_depth(cam, 0.03f, 0.0f, 0.0f, std::sqrt(0.09f + 0.0009f), 319.5f, 239.5f) ==
+        doctest::Approx(0.30f).epsilon(1e-5));
+  // at the lens, off the axis: the range is along the ray, z = r / |(xn, yn, 1)|
+  const float xn = 100.0f / 554.3f, yn = 60.0f / 554.3f;
+  CHECK(cvs::range_to_depth(cam, 0.0f, 0.0f, 0.0f, 0.5f, 419.5f, 299.5f) ==
+        doctest::Approx(0.5f / std::sqrt(1.0f + xn * xn + yn * yn)).epsilon(1e-5));
+  // the ranger 5 cm behind the lens on its axis: z = r - 0.05
+  CHECK(cvs::range_to_depth(cam, 0.0f, 0.0f, -0.05f, 0.45f, 319.5f, 239.5f) == doctest::Approx(0.40f).epsilon(1e-5));
+  // a range shorter than the ray ever passes the ranger: no depth, the range itself
+  CHECK(cvs::range_to_depth(cam, 0.2f, 0.0f, 0.0f, 0.05f, 319.5f, 239.5f) == 0.05f);
+  CHECK(std::isnan(cvs::range_to_depth(cam, 0.03f, 0.0f, 0.0f, std::nanf(""), 319.5f, 239.5f)));
+}

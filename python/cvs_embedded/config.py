@@ -190,6 +190,10 @@ class VisionParams:
     round_sag_fraction: float = field(default=0.5, metadata=_num(0.0, 2.0))
     distance_min_m: float = field(default=0.03, metadata=_num(0.0, 10.0, lo_open=True))
     distance_max_m: float = field(default=3.0, metadata=_num(0.0, 10.0, lo_open=True))
+    ranger_parallax: bool = False
+    ranger_x_m: float = field(default=0.03, metadata=_num(-0.5, 0.5))
+    ranger_y_m: float = field(default=0.0, metadata=_num(-0.5, 0.5))
+    ranger_z_m: float = field(default=0.0, metadata=_num(-0.5, 0.5))
     min_valid_frames: int = field(default=3, metadata=_num(1, 256))
     max_runs: int = field(default=0, metadata=_num(0, 100_000_000))
 

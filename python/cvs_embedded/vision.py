@@ -131,7 +131,7 @@ def _core_vision_config(cfg: Config) -> Any:
                  "part_grouping", "part_min_solidity", "shadow_min_ratio", "shadow_max_ratio", "shadow_chroma_tolerance",
                  "laser_min_red", "laser_min_excess", "laser_max_pixels", "laser_search_fraction",
                  "subpixel_extents", "round_depth_correction", "round_sag_fraction",
-                 "distance_min_m", "distance_max_m"):
+                 "distance_min_m", "distance_max_m", "ranger_parallax", "ranger_x_m", "ranger_y_m", "ranger_z_m"):
         setattr(c, name, getattr(v, name))
     return c
 

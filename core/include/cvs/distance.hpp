@@ -1,6 +1,8 @@
 // The distance readings behind one decision: which of them measured the target.
 #pragma once
 
+#include "cvs/camera.hpp"
+
 namespace cvs {
 
 /// The reading the frames of one decision agree on, and which frames misread.
@@ -25,5 +27,17 @@ DistanceConsensus distance_consensus(const float* readings, int n, float min_m, 
 
 /// Whether `reading` belongs to the consensus cluster (same tolerance as the clustering).
 bool agrees_with(const DistanceConsensus& c, float reading, float gap_m = 0.03f, float gap_fraction = 0.08f) noexcept;
+
+/// The depth along the optical axis [m] of the target seen at pixel (px, py), from a range
+/// `range_m` measured by a ranger mounted at (ox_m, oy_m, oz_m) (x right, y down, z forward of
+/// the lens, in metres; camera axes). An ultrasound ranger reports the length of the echo's path from its
+/// own transducer, not the depth the pinhole model scales with: a target below the optical axis
+/// and beside the ranger is further from it than its depth (a small object on the table 8 cm
+/// below a camera at 30 cm, its ranger 3 cm to the side, reads about 3 % long). The target's
+/// point is taken on the ray through (px, py); the depth z > 0 solves |z (xn, yn, 1) - o| =
+/// range. `range_m` itself when no such depth exists (a range shorter than the ray passes the
+/// ranger) or the input is not finite.
+float range_to_depth(const CameraModel& cam, float ox_m, float oy_m, float oz_m, float range_m, float px,
+                     float py) noexcept;
 
 }  // namespace cvs

@@ -71,6 +71,15 @@ struct VisionConfig {
   bool distance_consensus = true;
   float distance_min_m = 0.03f;  ///< SRF04 range: 3 cm ...
   float distance_max_m = 3.0f;   ///< ... to 3 m
+  /// The distance given to measure() is the range of a ranger mounted at ranger_x/y/z_m, not the
+  /// target's depth along the optical axis: the target is sized at the depth of its centroid's
+  /// ray at that range (range_to_depth, cvs/distance.hpp), which Measurement::distance_m reports.
+  bool ranger_parallax = false;
+  /// The ranger's transducer in camera axes (x right, y down, z forward) [m], each within 0.5 m;
+  /// the reference rig of cvs_embedded.sim mounts its SRF04 3 cm to the right of the lens.
+  float ranger_x_m = 0.03f;
+  float ranger_y_m = 0.0f;
+  float ranger_z_m = 0.0f;
 
   Status validate() const noexcept;
 };

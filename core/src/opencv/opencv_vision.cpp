@@ -8,6 +8,7 @@
 #include <new>
 #include <vector>
 
+#include "cvs/distance.hpp"
 #include "cvs/vision.hpp"
 #include "../axes_refine.hpp"
 #include "../parts.hpp"
@@ -603,8 +604,14 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   if (angle <= -kPi / 2) angle += kPi;
   if (angle > kPi / 2) angle -= kPi;
   m.angle_rad = static_cast<float>(angle);
-  m.long_m = extent_to_metres(cam_, m.long_px, static_cast<float>(ux), static_cast<float>(uy), distance_m);
-  m.short_m = extent_to_metres(cam_, m.short_px, static_cast<float>(vx), static_cast<float>(vy), distance_m);
+  // a ranger's range: the depth of the target's centroid at it
+  const float depth_m = cfg_.ranger_parallax
+                            ? range_to_depth(cam_, cfg_.ranger_x_m, cfg_.ranger_y_m, cfg_.ranger_z_m, distance_m, m.centroid_x,
+                                             m.centroid_y)
+                            : distance_m;
+  m.distance_m = depth_m;
+  m.long_m = extent_to_metres(cam_, m.long_px, static_cast<float>(ux), static_cast<float>(uy), depth_m);
+  m.short_m = extent_to_metres(cam_, m.short_px, static_cast<float>(vx), static_cast<float>(vy), depth_m);
   // the outline probe of the depth model, from the mask
   OutlineProbe pr{};
   pr.centre_x = m.centroid_x;
@@ -628,7 +635,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   };
   pr.width_low = width_at(pr.top_y + (85 * (pr.bottom_y - pr.top_y)) / 100);
   pr.width_mid = width_at(pr.top_y + (pr.bottom_y - pr.top_y) / 2);
-  m.depth_factor = round_object_factor(cam_, cfg_, distance_m, m.short_m, m.angle_rad, m.truncated, pr);
+  m.depth_factor = round_object_factor(cam_, cfg_, depth_m, m.short_m, m.angle_rad, m.truncated, pr);
   m.short_m *= m.depth_factor;
   have_target_ = true;
   return m;

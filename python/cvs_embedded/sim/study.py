@@ -180,16 +180,25 @@ class TrialResult:
 # ------------------------------------------------------------------------------------------------
 # running
 # ------------------------------------------------------------------------------------------------
-_VISION: Any = None
+_VISION: dict = {}
 
 
-def _vision(backend: str):
-    global _VISION
-    if _VISION is None or _VISION.backend != backend:
+def _vision(backend: str, ranger: bool = False):
+    """The vision engine of the study (one per backend and distance kind, kept per process).
+    ``ranger``: the distances are the simulated SRF04's calibrated readings, ranges from its
+    transducer beside the lens (SRF04.offset_cam; its z offset is in the plate calibration's zero),
+    sized at the depth of the target's centroid at that range ([vision] ranger_parallax)."""
+    key = (backend, ranger)
+    if key not in _VISION:
         from .. import Camera, Vision
 
-        _VISION = Vision(Camera(), backend=backend)
-    return _VISION
+        cfg: dict = {}
+        if ranger:
+            ox, oy, _ = SRF04().offset_cam
+            cfg = {"vision": {"ranger_parallax": True, "ranger_x_m": float(ox), "ranger_y_m": float(oy),
+                              "ranger_z_m": 0.0}}
+        _VISION[key] = Vision(Camera(), config=cfg or None, backend=backend)
+    return _VISION[key]
 
 
 def trial_seed(seed: int, obj_index: int, dist_index: int, condition: str, k: int) -> int:
@@ -221,10 +230,11 @@ def calibrated(cfg: StudyConfig) -> StudyConfig:
     return cfg
 
 
-def evaluate_trial(trial: Trial, backend: str, seed: int, k: int, offset_m: float = 0.0) -> TrialResult:
+def evaluate_trial(trial: Trial, backend: str, seed: int, k: int, offset_m: float = 0.0,
+                   ranger: bool = True) -> TrialResult:
     """Run the vision system on one simulated trial (readings minus the ranger's calibrated
-    ``offset_m``)."""
-    v = _vision(backend)
+    ``offset_m``; ``ranger``: they are SRF04 ranges, not the true depth of the ideal mode)."""
+    v = _vision(backend, ranger)
     keep = [i for i, f in enumerate(trial.frames) if f.distance_m is not None]
     if keep:
         dec = v.estimate([trial.frames[i].image for i in keep],
@@ -259,7 +269,7 @@ def _task(args: tuple) -> TrialResult:
                            ultrasound=None if cfg.ultrasound == "ideal" else SRF04(), ss=cfg.ss,
                            sensor=SensorParams(jpeg_quality=cfg.jpeg_quality))
     offset = cfg.srf04_offset_m if cfg.ultrasound == "srf04" and cfg.srf04_offset_m is not None else 0.0
-    return evaluate_trial(trial, cfg.backend, seed, k, offset)
+    return evaluate_trial(trial, cfg.backend, seed, k, offset, ranger=cfg.ultrasound == "srf04")
 
 
 def study_tasks(cfg: StudyConfig) -> list[tuple]:
