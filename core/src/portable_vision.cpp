@@ -1201,23 +1201,31 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
   stage_mark(2);
   attempt(f, spot, threshold, distance_m, m);
   // Texture or noise raised the threshold over the object's own outline: its face leaked into the
-  // background and only the spot's halo (or nothing) is left. Once more at the threshold of the
-  // gradients on the face around the spot; the parts stage then keeps the texture out.
+  // background and only the spot's halo (or nothing) is left. Again at lower thresholds, down to
+  // the noise floor of the face around the spot (retry_threshold), at most kMaxRetries times; the
+  // parts stage then keeps the texture out.
   if (spot.found && (!m.found ? (m.reason == Reason::NoRegion || m.reason == Reason::RegionTooSmall)
                               : is_spot_only(spot, m.long_px))) {
-    const float t2 = cfg_.edge_noise_factor > 0.0f ? retry_threshold(cfg_, threshold, face_median_gradient(f, spot)) : 0.0f;
-    if (t2 > 0.0f) {
+    const float med = cfg_.edge_noise_factor > 0.0f ? face_median_gradient(f, spot) : -1.0f;
+    float t_prev = threshold;
+    bool retried = false, better = false;
+    for (int k = 0; k < kMaxRetries && !better; ++k) {
+      const float t2 = retry_threshold(cfg_, t_prev, med);
+      if (!(t2 > 0.0f)) break;
+      retried = true;
       Measurement m2 = m;
       m2.found = false;
       m2.reason = Reason::None;
       attempt(f, spot, t2, distance_m, m2);
       if (m2.found && !is_spot_only(spot, m2.long_px)) {
         m = m2;
-      } else if (m.found) {  // keep the first result, the mask with it
-        attempt(f, spot, threshold, distance_m, m);
-      } else {
-        target_root_ = -1;  // nothing, as the first time
+        better = true;
       }
+      t_prev = t2;
+    }
+    if (retried && !better) {
+      if (m.found) attempt(f, spot, threshold, distance_m, m);  // keep the first result, the mask with it
+      else target_root_ = -1;                                   // nothing, as the first time
     }
   }
   return m;

@@ -40,10 +40,67 @@ float extent_to_metres(const CameraModel& cam, float extent_px, float ux, float 
   return extent_px * distance_m * std::sqrt(a * a + b * b);
 }
 
+namespace {
+/// The laser spot as the camera sees it whatever it falls on: its core saturates red (and often
+/// green and blue: it blooms white), and it is small. A pixel of the window, on every second row
+/// and column, with R >= kSpotSaturated whose brightness (B + G + R) exceeds that of all eight
+/// points of a ring kSpotRingPx around it by at least kSpotContrast is a compact blob; the one
+/// that exceeds its ring the most is the spot, its centre the centroid of the saturated pixels
+/// within 12 px that are at least half as much brighter than that ring. A highlight along a can or
+/// a bright stripe of texture is not isolated in every direction; a white cell of a tablecloth is
+/// wider than the ring.
+constexpr int kSpotSaturated = 250;
+constexpr int kSpotRingPx = 10;
+constexpr int kSpotContrast = 120;
+
+LaserSpot find_bright_blob(const ImageView& f, int x0, int x1, int y0, int y1) noexcept {
+  LaserSpot spot{false, 0.0f, 0.0f, 0};
+  const std::ptrdiff_t cs = f.channel_stride;
+  auto lum = [&](int x, int y) {
+    const std::uint8_t* p = f.pixel(x, y);
+    return static_cast<int>(p[0]) + p[cs] + p[2 * cs];
+  };
+  static constexpr int kRing[8][2] = {{10, 0}, {7, 7}, {0, 10}, {-7, 7}, {-10, 0}, {-7, -7}, {0, -10}, {7, -7}};
+  static_assert(kSpotRingPx == 10, "kRing holds the ring of radius kSpotRingPx");
+  const int xa = std::max(x0, kSpotRingPx), xb = std::min(x1, f.width - 1 - kSpotRingPx);
+  const int ya = std::max(y0, kSpotRingPx), yb = std::min(y1, f.height - 1 - kSpotRingPx);
+  int best = -1, bx = 0, by = 0, ring_at_best = 0;
+  for (int y = ya; y <= yb; y += 2) {
+    for (int x = xa; x <= xb; x += 2) {
+      if (f.pixel(x, y)[2 * cs] < kSpotSaturated) continue;
+      const int l = lum(x, y);
+      int ring = 0;
+      for (const auto& d : kRing) ring = std::max(ring, lum(x + d[0], y + d[1]));
+      if (l - ring > best) { best = l - ring; bx = x; by = y; ring_at_best = ring; }
+    }
+  }
+  if (best < kSpotContrast) return spot;
+  constexpr int kRadius = 12;
+  const int cut = ring_at_best + best / 2;
+  double sx = 0.0, sy = 0.0;
+  int n = 0;
+  for (int y = std::max(0, by - kRadius); y <= std::min(f.height - 1, by + kRadius); ++y)
+    for (int x = std::max(0, bx - kRadius); x <= std::min(f.width - 1, bx + kRadius); ++x) {
+      if (f.pixel(x, y)[2 * cs] < kSpotSaturated || lum(x, y) < cut) continue;
+      sx += x;
+      sy += y;
+      ++n;
+    }
+  if (n == 0) return spot;  // not reached: the peak pixel itself qualifies
+  spot.found = true;
+  spot.x = static_cast<float>(sx / n);
+  spot.y = static_cast<float>(sy / n);
+  spot.pixels = n;
+  return spot;
+}
+}  // namespace
+
 LaserSpot find_laser_spot(const ImageView& f, const VisionConfig& cfg, float around_x, float around_y) noexcept {
   // The spot is the reddest thing in the window: a small cluster whose excess R - max(G, B) is
-  // near the window's maximum. A red object raises the excess over a large area instead; when
-  // too many pixels are near the maximum the spot is declared not found (the seed falls back).
+  // near the window's maximum. A red object (a can, a red-and-white tablecloth) raises the excess
+  // over a large area instead, or outdoes the spot's: then the spot is the brightest compact blob
+  // with its red saturated (find_bright_blob), and when there is none it is not found (the seed
+  // falls back).
   LaserSpot spot{false, 0.0f, 0.0f, 0};
   if (!cfg.laser_enabled) return spot;
   const int half_w = static_cast<int>(0.5f * cfg.laser_search_fraction * static_cast<float>(f.width));
@@ -73,12 +130,12 @@ LaserSpot find_laser_spot(const ImageView& f, const VisionConfig& cfg, float aro
       if (e > best) { best = e; bx = x; by = y; }
     }
   }
-  if (best < min_excess) return spot;
+  if (best < min_excess) return find_bright_blob(f, x0, x1, y0, y1);
   constexpr int kBand = 48;  // pixels within this much of the peak excess belong to the spot
   const int thr = best - kBand > min_excess ? best - kBand : min_excess;
   long near_peak = 0;
   for (int e = thr; e < 256; ++e) near_peak += hist[e];
-  if (4 * near_peak > cfg.laser_max_pixels) return spot;  // a red object, not a spot
+  if (4 * near_peak > cfg.laser_max_pixels) return find_bright_blob(f, x0, x1, y0, y1);  // a red object
   // pass 2, full resolution around the peak: weighted centroid
   constexpr int kRadius = 12;
   double sx = 0.0, sy = 0.0, sw = 0.0;

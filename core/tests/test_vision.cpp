@@ -220,6 +220,42 @@ TEST_CASE("a red object is not mistaken for the laser spot") {
   CHECK(m.found);
 }
 
+namespace {
+// a spot as a camera sees it: a core bloomed white, a halo of saturated red
+void paint_spot(std::vector<std::uint8_t>& img, int w, double sx, double sy) {
+  for (int y = static_cast<int>(sy) - 8; y <= static_cast<int>(sy) + 8; ++y)
+    for (int x = static_cast<int>(sx) - 8; x <= static_cast<int>(sx) + 8; ++x) {
+      const double r = std::hypot(x - sx, y - sy);
+      std::uint8_t* p = &img[(static_cast<std::size_t>(y) * w + x) * 3];
+      if (r <= 3.0) { p[0] = p[1] = p[2] = 255; }
+      else if (r <= 6.0) { p[0] = 150; p[1] = 160; p[2] = 255; }
+    }
+}
+}  // namespace
+
+TEST_CASE("the spot on a red object: the compact saturated blob, not a highlight along it") {
+  Portable p;
+  cvs_test::Scene s;
+  s.obj[0] = 30; s.obj[1] = 40; s.obj[2] = 210;  // a red object: redder than the spot's halo over its whole face
+  s.laser = false;
+  s.cx = 330; s.cy = 250;
+  auto img = cvs_test::render(s);
+  auto with_spot = img;
+  paint_spot(with_spot, s.w, 350.3, 244.6);
+  cvs::Measurement m = p.v.measure(packed(with_spot, s.w, s.h), 0.3f, nullptr);
+  CHECK(m.seed_source == cvs::SeedSource::Laser);
+  CHECK(m.seed_x == doctest::Approx(350.3).epsilon(0.003));
+  CHECK(m.seed_y == doctest::Approx(244.6).epsilon(0.004));
+  CHECK(m.found);
+  // a white highlight along the object, 4 px high and 120 px long: bright, saturated, but not
+  // isolated in every direction
+  for (int y = 236; y < 240; ++y)
+    for (int x = 270; x < 390; ++x)
+      for (int c = 0; c < 3; ++c) img[(static_cast<std::size_t>(y) * s.w + x) * 3 + c] = 255;
+  m = p.v.measure(packed(img, s.w, s.h), 0.3f, nullptr);
+  CHECK(m.seed_source == cvs::SeedSource::Centre);
+}
+
 TEST_CASE("an object cut by the frame border is flagged truncated") {
   Portable p;
   cvs_test::Scene s;

@@ -192,6 +192,7 @@ class PortableVision final : public VisionEngine {
   };
   static constexpr int kMaxRegionStats = 384;
   static constexpr int kMaxParts = 256;  ///< candidate parts of the target (core/src/parts.hpp)
+  static constexpr int kMaxRetries = 2;  ///< attempts at lower thresholds when the target was lost
 
  private:
   // stages (portable/*.cpp)
