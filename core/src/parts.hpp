@@ -8,8 +8,12 @@
 // columns or its rows; a part above or below the union and centred on it (within 12 % of its
 // width) joins however narrow it is, as a bottle's neck and cap do. Another object seen beside
 // or behind the target makes an L or a step, or overhangs the target's corner, which a single
-// object's parts do not; a shadow, a cap or a label band keeps the outline convex. The union is kept as one span per row, from which the
-// foreground is cut down to the target (the edge bands between and around the parts included).
+// object's parts do not; a shadow, a cap or a label band keeps the outline convex. The union is
+// kept as one span per row, from which the foreground is cut down to the target (the edge bands
+// between and around the parts included). A part that touches the union but could not join it
+// (it overhangs the union both ways, or the union with it is far from convex) and is large next
+// to the face is another object's face: the region holds more than the target even when its
+// outline is convex (a box standing flush beside a cup, a pen box lying against another).
 #pragma once
 #include <cstdint>
 
@@ -19,6 +23,8 @@ constexpr int kPartAdjacencyPx = 10;      ///< parts closer than this touch (an 
 constexpr int kPartBandPx = 4;            ///< the target reaches this far past its parts (its edge band)
 constexpr double kMergedSolidity = 0.85;  ///< a target region less convex than this holds more than one object
 constexpr double kMinFaceFraction = 0.04; ///< a face under the laser smaller than this is no base to grow from
+constexpr double kForeignSolidity = 0.85; ///< a touching part that left the union less convex than this ...
+constexpr double kForeignFraction = 0.25; ///< ... and has this fraction of the face's area is another object's
 
 struct Span {
   std::int16_t x0, x1;  ///< x0 > x1: no pixel in the row
@@ -31,6 +37,14 @@ struct PartStat {
   std::int32_t first_run, last_run;  ///< the runs of the part lie in [first_run, last_run]
   std::int16_t x0, x1, y0, y1;       ///< bounding box
   bool taken;
+  float solidity;                    ///< the best solidity of the union with it so far (-1: not tried)
+};
+
+/// What grow_parts found: the parts joined, and the area of the largest part that touches the
+/// union but is another object's (kForeignSolidity; 0 when none).
+struct PartsGrown {
+  int joined;
+  std::int32_t foreign_area;
 };
 
 inline bool span_empty(const Span& s) { return s.x0 > s.x1; }
@@ -50,12 +64,14 @@ inline void band_span(const Span* u, int h, int y, int b, int& x0, int& x1) {
 
 /// Whether the region under the seed holds more than the object: it reaches the frame border
 /// from a face that does not (texture joined up to the border), or, grown from a face worth the
-/// name, it is far from convex (another object beside or behind). (Counting the region's pixels
+/// name, it is far from convex or another object's face touches the target's parts
+/// (`foreign_area`, from grow_parts). (Counting the region's pixels
 /// outside the parts as well took in more clutter but broke round and lying objects whose
 /// shading splits them into parts further apart than kPartAdjacencyPx.)
-inline bool merged_region(bool border_from_enclosed, double solidity, long area, long face_area) {
+inline bool merged_region(bool border_from_enclosed, double solidity, long area, long face_area, long foreign_area) {
   if (border_from_enclosed) return true;
   if (static_cast<double>(face_area) < kMinFaceFraction * static_cast<double>(area)) return false;
+  if (static_cast<double>(foreign_area) >= kForeignFraction * static_cast<double>(face_area)) return true;
   return solidity < kMergedSolidity;
 }
 
@@ -107,14 +123,32 @@ inline double span_solidity(const Span* s, int y0, int y1, HullPt* pts) {
   return hull_area > 0.0 ? area / hull_area : 1.0;
 }
 
+/// Whether part `st` touches the union `u`: one of its runs within `adj` px of the union's span of
+/// a row within `adj` rows.
+template <class Run>
+bool touches_union(const Run* runs, const PartStat& st, const Span* u, int h, int adj) {
+  for (int i = st.first_run; i <= st.last_run; ++i) {
+    const Run& r = runs[i];
+    if (r.parent != st.part) continue;
+    const int ya = r.y - adj < 0 ? 0 : r.y - adj, yb = r.y + adj >= h ? h - 1 : r.y + adj;
+    for (int y = ya; y <= yb; ++y) {
+      const Span& s = u[y];
+      if (!span_empty(s) && s.x0 - adj <= r.x1 && r.x0 <= s.x1 + adj) return true;
+    }
+  }
+  return false;
+}
+
 /// Grow the target from part `seed` over the runs (raster order; `.parent` is the part of each
 /// run). `eligible(p)` says whether part p may join (not background, not a shadow).
 /// `slot(p)` is an int32 lvalue per part, 0 on entry for every eligible part, 0 again on return.
-/// On return `u[y]` holds the union's span of each row. Returns the number of parts joined.
+/// On return `u[y]` holds the union's span of each row. Returns the parts joined and the largest
+/// foreign part's area.
 /// Buffers: `tmp` h spans, `pts` 8 (h + 2) points, `stats` max_stats entries.
 template <class Run, class Eligible, class Slot>
-int grow_parts(const Run* runs, int n_runs, int h, std::int32_t seed, Eligible&& eligible, Slot&& slot, Span* u,
-               Span* tmp, HullPt* pts, PartStat* stats, int max_stats, double min_solidity, int adj) {
+PartsGrown grow_parts(const Run* runs, int n_runs, int h, std::int32_t seed, Eligible&& eligible, Slot&& slot,
+                      Span* u, Span* tmp, HullPt* pts, PartStat* stats, int max_stats, double min_solidity,
+                      int adj) {
   for (int y = 0; y < h; ++y) u[y] = Span{1, 0};
   int uy0 = h, uy1 = -1, ux0 = 32767, ux1 = -1;
   int n_stats = 0;
@@ -135,7 +169,7 @@ int grow_parts(const Run* runs, int n_runs, int h, std::int32_t seed, Eligible&&
     std::int32_t& sl = slot(p);
     if (sl == 0) {
       if (n_stats >= max_stats) { sl = -1; continue; }
-      stats[n_stats] = PartStat{p, i, i, r.x0, r.x1, r.y, r.y, false};
+      stats[n_stats] = PartStat{p, i, i, r.x0, r.x1, r.y, r.y, false, -1.0f};
       sl = ++n_stats;
     }
     if (sl < 0) continue;
@@ -149,7 +183,7 @@ int grow_parts(const Run* runs, int n_runs, int h, std::int32_t seed, Eligible&&
     const std::int32_t p = runs[i].parent;
     if (p != seed && eligible(p)) slot(p) = 0;
   }
-  if (uy1 < 0) return 0;
+  if (uy1 < 0) return PartsGrown{0, 0};
   int joined = 0;
   for (int pass = 0; pass < 8; ++pass) {
     bool grew = false;
@@ -171,20 +205,12 @@ int grow_parts(const Run* runs, int n_runs, int h, std::int32_t seed, Eligible&&
         // the object's own, however much narrower (a bottle's outline is far from convex)
         const int tc = (ux1 - ux0 + 1) * 3 / 25 > 4 ? (ux1 - ux0 + 1) * 3 / 25 : 4;
         const int dc = (st.x0 + st.x1) - (ux0 + ux1);
-        centred = in_cols && !in_rows && (st.y1 < uy0 || st.y0 > uy1) && (dc < 0 ? -dc : dc) <= 2 * tc;
+        // (a part at least 15 % of the union's width: a speck of noise in the band above is none)
+        const int tw = (ux1 - ux0 + 1) * 3 / 20 > 4 ? (ux1 - ux0 + 1) * 3 / 20 : 4;
+        centred = in_cols && !in_rows && (st.y1 < uy0 || st.y0 > uy1) && (dc < 0 ? -dc : dc) <= 2 * tc &&
+                  st.x1 - st.x0 + 1 >= tw;
       }
-      // touching: a run of the part within adj of the union's span of a nearby row
-      bool touching = false;
-      for (int i = st.first_run; i <= st.last_run && !touching; ++i) {
-        const Run& r = runs[i];
-        if (r.parent != st.part) continue;
-        const int ya = r.y - adj < 0 ? 0 : r.y - adj, yb = r.y + adj >= h ? h - 1 : r.y + adj;
-        for (int y = ya; y <= yb; ++y) {
-          const Span& s = u[y];
-          if (!span_empty(s) && s.x0 - adj <= r.x1 && r.x0 <= s.x1 + adj) { touching = true; break; }
-        }
-      }
-      if (!touching) continue;
+      if (!touches_union(runs, st, u, h, adj)) continue;
       const int y0 = st.y0 < uy0 ? st.y0 : uy0, y1 = st.y1 > uy1 ? st.y1 : uy1;
       for (int y = y0; y <= y1; ++y) tmp[y] = u[y];
       for (int i = st.first_run; i <= st.last_run; ++i) {
@@ -194,7 +220,11 @@ int grow_parts(const Run* runs, int n_runs, int h, std::int32_t seed, Eligible&&
         if (span_empty(s)) s = Span{r.x0, r.x1};
         else { if (r.x0 < s.x0) s.x0 = r.x0; if (r.x1 > s.x1) s.x1 = r.x1; }
       }
-      if (!centred && span_solidity(tmp, y0, y1, pts) < min_solidity) continue;
+      if (!centred) {
+        const double sol = span_solidity(tmp, y0, y1, pts);
+        if (sol > st.solidity) st.solidity = static_cast<float>(sol);
+        if (sol < min_solidity) continue;
+      }
       for (int y = y0; y <= y1; ++y) u[y] = tmp[y];
       uy0 = y0;
       uy1 = y1;
@@ -206,7 +236,19 @@ int grow_parts(const Run* runs, int n_runs, int h, std::int32_t seed, Eligible&&
     }
     if (!grew) break;
   }
-  return joined;
+  // another object's face: touching the union, never within min_solidity of joining it
+  std::int32_t foreign = 0;
+  for (int k = 0; k < n_stats; ++k) {
+    const PartStat& st = stats[k];
+    if (st.taken || st.solidity >= kForeignSolidity) continue;
+    if (st.x1 < ux0 - adj || st.x0 > ux1 + adj || st.y1 < uy0 - adj || st.y0 > uy1 + adj) continue;
+    if (!touches_union(runs, st, u, h, adj)) continue;
+    std::int32_t area = 0;
+    for (int i = st.first_run; i <= st.last_run; ++i)
+      if (runs[i].parent == st.part) area += runs[i].x1 - runs[i].x0 + 1;
+    if (area > foreign) foreign = area;
+  }
+  return PartsGrown{joined, foreign};
 }
 
 }  // namespace cvs::detail

@@ -12,6 +12,7 @@
 #include "cvs/distance.hpp"
 #include "cvs/vision.hpp"
 #include "../src/axes_refine.hpp"
+#include "../src/parts.hpp"
 #include "../src/slices.hpp"
 
 TEST_CASE("distance consensus: the nearest cluster shared by enough frames wins") {
@@ -282,4 +283,64 @@ TEST_CASE("range to depth: the ranger's offset and the target's ray") {
   // a range shorter than the ray ever passes the ranger: no depth, the range itself
   CHECK(cvs::range_to_depth(cam, 0.2f, 0.0f, 0.0f, 0.05f, 319.5f, 239.5f) == 0.05f);
   CHECK(std::isnan(cvs::range_to_depth(cam, 0.03f, 0.0f, 0.0f, std::nanf(""), 319.5f, 239.5f)));
+}
+
+namespace {
+struct PartRun {
+  std::int16_t x0, x1, y;
+  std::int32_t parent;
+};
+void add_rect(std::vector<PartRun>& runs, int part, int x0, int x1, int y0, int y1) {
+  for (int y = y0; y <= y1; ++y) runs.push_back(PartRun{static_cast<std::int16_t>(x0), static_cast<std::int16_t>(x1),
+                                                         static_cast<std::int16_t>(y), part});
+}
+cvs::detail::PartsGrown grow(std::vector<PartRun> runs, int h) {
+  // raster order, as the labelling leaves them
+  std::sort(runs.begin(), runs.end(), [](const PartRun& a, const PartRun& b) {
+    return a.y != b.y ? a.y < b.y : a.x0 < b.x0;
+  });
+  std::vector<std::int32_t> slots(8, 0);
+  std::vector<cvs::detail::Span> u(static_cast<std::size_t>(h)), tmp(static_cast<std::size_t>(h));
+  std::vector<cvs::detail::HullPt> pts(8u * static_cast<std::size_t>(h + 2));
+  std::vector<cvs::detail::PartStat> stats(8);
+  return cvs::detail::grow_parts(runs.data(), static_cast<int>(runs.size()), h, 1, [](std::int32_t) { return true; },
+                                 [&](std::int32_t p) -> std::int32_t& { return slots[static_cast<std::size_t>(p)]; },
+                                 u.data(), tmp.data(), pts.data(), stats.data(), 8, 0.9, 10);
+}
+}  // namespace
+
+TEST_CASE("parts: a label band joins; another object's face beside the target is foreign") {
+  // the face under the laser (part 1), a label band below it within its columns (part 2)
+  std::vector<PartRun> runs;
+  add_rect(runs, 1, 100, 179, 50, 149);
+  add_rect(runs, 2, 100, 179, 154, 189);
+  cvs::detail::PartsGrown g = grow(runs, 300);
+  CHECK(g.joined == 1);
+  CHECK(g.foreign_area == 0);
+  // a box behind, seen beside and above the target: it overhangs the union both ways
+  add_rect(runs, 3, 184, 259, 20, 119);
+  g = grow(runs, 300);
+  CHECK(g.joined == 1);
+  CHECK(g.foreign_area == 76 * 100);
+  // the region is flagged as merged by that face alone, its outline convex or not
+  CHECK(cvs::detail::merged_region(false, 0.95, 30000, 8000, g.foreign_area));
+  CHECK_FALSE(cvs::detail::merged_region(false, 0.95, 30000, 8000, 0));
+  // a small foreign piece (a speck beside the outline) is not another object
+  CHECK_FALSE(cvs::detail::merged_region(false, 0.95, 30000, 8000, 1500));
+  // nor is anything next to a face too small to grow from
+  CHECK_FALSE(cvs::detail::merged_region(false, 0.95, 30000, 1000, 7600));
+}
+
+TEST_CASE("parts: a neck centred above the body joins however narrow; a speck of noise does not") {
+  std::vector<PartRun> runs;
+  add_rect(runs, 1, 100, 179, 100, 249);  // a bottle's body, 80 px wide
+  add_rect(runs, 2, 128, 151, 60, 95);    // its neck, 24 px wide, centred: joins, the outline however concave
+  CHECK(grow(runs, 300).joined == 1);
+  // a lying pen's dark strip, 136 px long and 4 px thick, and a 3 px speck of noise in the band
+  // 7 px above its middle: not centred (too narrow), and the spike it would add to the outline
+  // keeps it out
+  std::vector<PartRun> pen;
+  add_rect(pen, 1, 100, 235, 100, 103);
+  add_rect(pen, 2, 166, 168, 90, 92);
+  CHECK(grow(pen, 300).joined == 0);
 }
