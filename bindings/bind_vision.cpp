@@ -195,6 +195,8 @@ void bind_vision(nb::module_& m) {
       .def_rw("ranger_x_m", &cvs::VisionConfig::ranger_x_m)
       .def_rw("ranger_y_m", &cvs::VisionConfig::ranger_y_m)
       .def_rw("ranger_z_m", &cvs::VisionConfig::ranger_z_m)
+      .def_rw("camera_height_m", &cvs::VisionConfig::camera_height_m)
+      .def_rw("base_check_ratio", &cvs::VisionConfig::base_check_ratio)
       .def("is_valid", [](const cvs::VisionConfig& c) { return c.validate() == cvs::Status::Ok; });
 
   nb::class_<cvs::Measurement>(m, "Measurement", "One frame's measurement (core struct).")
@@ -221,7 +223,8 @@ void bind_vision(nb::module_& m) {
       .def_ro("truncated", &cvs::Measurement::truncated)
       .def_ro("distance_m", &cvs::Measurement::distance_m)
       .def_ro("edge_threshold", &cvs::Measurement::edge_threshold)
-      .def_ro("depth_factor", &cvs::Measurement::depth_factor);
+      .def_ro("depth_factor", &cvs::Measurement::depth_factor)
+      .def_ro("distance_from_image", &cvs::Measurement::distance_from_image);
 
   nb::class_<cvs::Decision>(m, "Decision", "Median decision over N frames (core struct).")
       .def_prop_ro("grasp", [](const cvs::Decision& d) { return static_cast<int>(d.grasp); })

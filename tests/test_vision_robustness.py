@@ -175,3 +175,27 @@ def test_thin_dark_pen_at_half_a_metre_keeps_its_length():
         d = cvs.Vision(CAM, backend=backend).estimate([f.image for f in trial.frames],
                                                       [f.truth.distance_m for f in trial.frames])
         assert str(d.grasp) == "LS"
+
+
+@pytest.mark.parametrize("backend", ["portable", "opencv"])
+def test_the_base_on_the_table_overrules_an_echo_from_the_wall(backend):
+    # a 1 x 1.5 cm rubber 0.30 m away, sized at 0.85 m (the wall's echo, as the SRF04 reads past
+    # a target this small): with the lens' height above the table known, the row of its base
+    # says it is near, and it is sized there
+    trial = _frames("Rubber 1", 0.30, "plain", seed=11)
+    rig = {"vision": {"camera_height_m": sim.Rig().camera_height_m}}
+    checked = cvs.Vision(CAM, config=rig, backend=backend)
+    blind = cvs.Vision(CAM, backend=backend)
+    for f in trial.frames:
+        m = checked.measure(f.image, 0.85)
+        b = blind.measure(f.image, 0.85)
+        assert m.found and b.found
+        assert m.distance_from_image and not b.distance_from_image
+        assert m.distance_m == pytest.approx(f.truth.distance_m, rel=0.12)
+        assert b.distance_m == pytest.approx(0.85)
+        assert b.long_m > 2.3 * m.long_m  # sized at the wall: a 4 cm object, not a rubber
+        assert m.long_m == pytest.approx(0.015, rel=0.25)
+        # a reading near the truth (or short of it) is left as it is
+        near = checked.measure(f.image, f.truth.distance_m * 1.1)
+        assert not near.distance_from_image
+        assert near.distance_m == pytest.approx(f.truth.distance_m * 1.1)

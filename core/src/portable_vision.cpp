@@ -823,6 +823,7 @@ void PortableVision::measure_target(const ImageView& f, std::int32_t root, float
   // moments of the region from its runs (closed forms per run)
   double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
   bool truncated = false;
+  int bottom_row = -1;
   for (std::int32_t i = 0; i < n_runs_; ++i) {
     const Run& r = runs_[i];
     if (r.parent != root) continue;
@@ -832,6 +833,7 @@ void PortableVision::measure_target(const ImageView& f, std::int32_t root, float
     const double s2 = (b * (b + 1.0) * (2.0 * b + 1.0) - (a - 1.0) * a * (2.0 * a - 1.0)) / 6.0;
     n += k; sx += s1; sy += k * y; sxx += s2; syy += k * y * y; sxy += y * s1;
     if (r.x0 == 0 || r.x1 == w - 1 || r.y == 0 || r.y == h - 1) truncated = true;
+    if (r.y > bottom_row) bottom_row = r.y;
   }
   m.area_px = static_cast<std::int32_t>(n);
   if (n < cfg_.min_region_px) { m.reason = Reason::RegionTooSmall; return; }
@@ -1114,10 +1116,12 @@ void PortableVision::measure_target(const ImageView& f, std::int32_t root, float
   if (angle > kPi / 2) angle -= kPi;
   m.angle_rad = static_cast<float>(angle);
   // a ranger's range: the depth of the target's centroid at it
-  const float depth_m = cfg_.ranger_parallax
-                            ? range_to_depth(cam_, cfg_.ranger_x_m, cfg_.ranger_y_m, cfg_.ranger_z_m, distance_m, m.centroid_x,
-                                             m.centroid_y)
-                            : distance_m;
+  const float range_depth_m =
+      cfg_.ranger_parallax
+          ? range_to_depth(cam_, cfg_.ranger_x_m, cfg_.ranger_y_m, cfg_.ranger_z_m, distance_m, m.centroid_x, m.centroid_y)
+          : distance_m;
+  // the base on the table overrules a distance far from its depth
+  const float depth_m = checked_depth(cam_, cfg_, range_depth_m, bottom_row, truncated, m.distance_from_image);
   m.distance_m = depth_m;
   m.long_m = extent_to_metres(cam_, m.long_px, static_cast<float>(u.x()), static_cast<float>(u.y()), depth_m);
   m.short_m = extent_to_metres(cam_, m.short_px, static_cast<float>(v.x()), static_cast<float>(v.y()), depth_m);

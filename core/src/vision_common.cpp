@@ -27,6 +27,8 @@ Status VisionConfig::validate() const noexcept {
   if (!(laser_search_fraction > 0.0f && laser_search_fraction <= 1.0f)) return Status::InvalidArgument;
   if (!(distance_min_m > 0.0f && distance_min_m < distance_max_m && std::isfinite(distance_max_m)))
     return Status::InvalidArgument;
+  if (!(camera_height_m >= 0.0f && camera_height_m <= 2.0f)) return Status::InvalidArgument;
+  if (!(base_check_ratio > 1.0f && base_check_ratio <= 10.0f)) return Status::InvalidArgument;
   for (float o : {ranger_x_m, ranger_y_m, ranger_z_m})
     if (!(std::fabs(o) <= 0.5f)) return Status::InvalidArgument;  // also rejects NaN
   return Status::Ok;
@@ -301,6 +303,23 @@ float retry_threshold(const VisionConfig& cfg, float threshold, float face_media
     t = std::max(floor, std::min(noise, 0.7f * threshold));
   }
   return t <= 0.75f * threshold ? t : 0.0f;
+}
+
+float checked_depth(const CameraModel& cam, const VisionConfig& cfg, float depth_m, int bottom_row, bool truncated,
+                    bool& from_image) noexcept {
+  from_image = false;
+  if (!(cfg.camera_height_m > 0.0f) || truncated || bottom_row < 0) return depth_m;
+  const float below = static_cast<float>(bottom_row) + 0.5f - cam.cy;  // the base's lower edge below the axis
+  if (below < 4.0f) return depth_m;  // at the horizon: too far for the row to tell
+  const float base = cam.fy * cfg.camera_height_m / below;
+  if (!(base >= cfg.distance_min_m && base <= cfg.distance_max_m)) return depth_m;
+  // Only a distance beyond the base is overruled: the ranger's first echo is the nearest surface
+  // in its beam, so its misreads are long (the wall behind), and a region that holds only part of
+  // the target (its label, not its base) has its lowest row higher up, which puts the "base"
+  // further away than the target, never nearer.
+  if (!(depth_m > cfg.base_check_ratio * base)) return depth_m;
+  from_image = true;
+  return base;
 }
 
 bool is_spot_only(const LaserSpot& spot, float long_px) noexcept {

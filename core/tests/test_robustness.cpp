@@ -344,3 +344,29 @@ TEST_CASE("parts: a neck centred above the body joins however narrow; a speck of
   add_rect(pen, 2, 166, 168, 90, 92);
   CHECK(grow(pen, 300).joined == 0);
 }
+
+TEST_CASE("base check: the row of the target's base overrules a distance far beyond it") {
+  const cvs::CameraModel cam;  // fy = 554.3, cy = 239.5
+  cvs::VisionConfig cfg;
+  cfg.camera_height_m = 0.08f;
+  // the base's lower edge 147.8 px below the axis: 0.30 m away on a table 8 cm below the lens
+  const int row = static_cast<int>(std::lround(239.5 + 554.3 * 0.08 / 0.30 - 0.5));
+  const float base = 554.3f * 0.08f / (static_cast<float>(row) + 0.5f - 239.5f);
+  bool img = false;
+  CHECK(cvs::checked_depth(cam, cfg, 0.85f, row, false, img) == doctest::Approx(base));
+  CHECK(img);
+  CHECK(base == doctest::Approx(0.30f).epsilon(0.01));
+  // within the ratio, or short of the base (the base of a label band lies higher up): unchanged
+  CHECK(cvs::checked_depth(cam, cfg, 0.40f, row, false, img) == 0.40f);
+  CHECK_FALSE(img);
+  CHECK(cvs::checked_depth(cam, cfg, 0.12f, row, false, img) == 0.12f);
+  CHECK_FALSE(img);
+  // cut by the frame border, at the horizon, or no camera height: no check
+  CHECK(cvs::checked_depth(cam, cfg, 0.85f, row, true, img) == 0.85f);
+  CHECK(cvs::checked_depth(cam, cfg, 0.85f, 241, false, img) == 0.85f);
+  cfg.camera_height_m = 0.0f;
+  CHECK(cvs::checked_depth(cam, cfg, 0.85f, row, false, img) == 0.85f);
+  CHECK_FALSE(img);
+  cfg.camera_height_m = -0.1f;
+  CHECK(cfg.validate() != cvs::Status::Ok);
+}

@@ -194,6 +194,8 @@ class VisionParams:
     ranger_x_m: float = field(default=0.03, metadata=_num(-0.5, 0.5))
     ranger_y_m: float = field(default=0.0, metadata=_num(-0.5, 0.5))
     ranger_z_m: float = field(default=0.0, metadata=_num(-0.5, 0.5))
+    camera_height_m: float = field(default=0.0, metadata=_num(0.0, 2.0))
+    base_check_ratio: float = field(default=1.5, metadata=_num(1.0, 10.0, lo_open=True))
     min_valid_frames: int = field(default=3, metadata=_num(1, 256))
     max_runs: int = field(default=0, metadata=_num(0, 100_000_000))
 

@@ -84,6 +84,7 @@ class Measurement:
     reason: str | None        # why nothing was found, None when found
     edge_threshold: float
     depth_factor: float = 1.0  # round-object correction applied to short_m (1: none)
+    distance_from_image: bool = False  # distance_m is the depth of the base on the table, not the one given
 
     @classmethod
     def _from_core(cls, m: Any) -> "Measurement":
@@ -95,7 +96,7 @@ class Measurement:
             seed_px=(float(m.seed_x), float(m.seed_y)), seed_source=str(m.seed_source),
             truncated=bool(m.truncated), distance_m=float(m.distance_m),
             reason=None if m.found else str(m.reason), edge_threshold=float(m.edge_threshold),
-            depth_factor=float(m.depth_factor),
+            depth_factor=float(m.depth_factor), distance_from_image=bool(m.distance_from_image),
         )
 
     def to_dict(self) -> dict[str, Any]:
@@ -131,7 +132,8 @@ def _core_vision_config(cfg: Config) -> Any:
                  "part_grouping", "part_min_solidity", "shadow_min_ratio", "shadow_max_ratio", "shadow_chroma_tolerance",
                  "laser_min_red", "laser_min_excess", "laser_max_pixels", "laser_search_fraction",
                  "subpixel_extents", "round_depth_correction", "round_sag_fraction",
-                 "distance_min_m", "distance_max_m", "ranger_parallax", "ranger_x_m", "ranger_y_m", "ranger_z_m"):
+                 "distance_min_m", "distance_max_m", "ranger_parallax", "ranger_x_m", "ranger_y_m", "ranger_z_m",
+                 "camera_height_m", "base_check_ratio"):
         setattr(c, name, getattr(v, name))
     return c
 

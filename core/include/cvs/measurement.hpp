@@ -40,6 +40,9 @@ struct Measurement {
   float distance_m = 0.0f; ///< the distance used for the metric size
   float edge_threshold = 0.0f;  ///< the colour-gradient threshold used on this frame
   float depth_factor = 1.0f;    ///< round-object correction applied to short_m (1: none)
+  /// distance_m is the depth of the target's base on the table (VisionConfig::camera_height_m),
+  /// the distance given being that far from it (an echo of the wall behind a small target)
+  bool distance_from_image = false;
 };
 
 }  // namespace cvs

@@ -114,6 +114,14 @@ int for_each_local_sample(const LaserSpot& spot, int w, int h, Fn&& fn) noexcept
 /// A threshold above 0.75 of `threshold` is no retry at all.
 float retry_threshold(const VisionConfig& cfg, float threshold, float face_median) noexcept;
 
+/// The depth at which to size a target measured at `depth_m` whose lowest pixel row is
+/// `bottom_row` (VisionConfig::camera_height_m): the depth of its base on the table when depth_m
+/// lies beyond it by more than base_check_ratio (from_image = true), else depth_m. Unchecked (depth_m)
+/// without a camera height, for a target cut by the frame border, or a base within 4 px of the
+/// horizon.
+float checked_depth(const CameraModel& cam, const VisionConfig& cfg, float depth_m, int bottom_row, bool truncated,
+                    bool& from_image) noexcept;
+
 /// The target found is only the laser spot's own outline (its halo closed on itself): the edges
 /// around the object were too weak for the threshold, and its face leaked into the background.
 bool is_spot_only(const LaserSpot& spot, float long_px) noexcept;

@@ -75,6 +75,15 @@ struct VisionConfig {
   /// target's depth along the optical axis: the target is sized at the depth of its centroid's
   /// ray at that range (range_to_depth, cvs/distance.hpp), which Measurement::distance_m reports.
   bool ranger_parallax = false;
+  /// The lens' height above the surface the target stands on [m], the optical axis parallel to
+  /// it (the paper's hand, palm down over the table); 0 = unknown. When known, the row of the
+  /// target's base gives its depth, fy * height / (row - cy): a distance beyond that depth by
+  /// more than the factor base_check_ratio is a misread (the wall behind a small target), and the
+  /// target is sized at the base depth instead. A coarse check: the hand's height and pitch vary
+  /// by some percent, so the base depth only overrules a distance that is far out; and only a
+  /// long one (checked_depth says why).
+  float camera_height_m = 0.0f;
+  float base_check_ratio = 1.5f;
   /// The ranger's transducer in camera axes (x right, y down, z forward) [m], each within 0.5 m;
   /// the reference rig of cvs_embedded.sim mounts its SRF04 3 cm to the right of the lens.
   float ranger_x_m = 0.03f;

@@ -32,7 +32,7 @@ import numpy as np
 
 from .objects import GRASPS, ObjectSpec, all_objects, extra_objects, table2_objects
 from .sensor import SensorParams
-from .trials import CONDITIONS, Trial, simulate_trial
+from .trials import CONDITIONS, Rig, Trial, simulate_trial
 from .ultrasound import SRF04
 
 __all__ = ["StudyConfig", "TrialResult", "run_study", "summarise", "format_report", "write_outputs",
@@ -184,20 +184,21 @@ _VISION: dict = {}
 
 
 def _vision(backend: str, ranger: bool = False):
-    """The vision engine of the study (one per backend and distance kind, kept per process).
-    ``ranger``: the distances are the simulated SRF04's calibrated readings, ranges from its
-    transducer beside the lens (SRF04.offset_cam; its z offset is in the plate calibration's zero),
-    sized at the depth of the target's centroid at that range ([vision] ranger_parallax)."""
+    """The vision engine of the study (one per backend and distance kind, kept per process), set
+    up for the simulated rig: the lens at Rig.camera_height_m above the table ([vision]
+    camera_height_m: the base's row checks the distance). ``ranger``: the distances are the
+    simulated SRF04's calibrated readings, ranges from its transducer beside the lens
+    (SRF04.offset_cam; its z offset is in the plate calibration's zero), sized at the depth of
+    the target's centroid at that range ([vision] ranger_parallax)."""
     key = (backend, ranger)
     if key not in _VISION:
         from .. import Camera, Vision
 
-        cfg: dict = {}
+        vis: dict = {"camera_height_m": float(Rig().camera_height_m)}
         if ranger:
             ox, oy, _ = SRF04().offset_cam
-            cfg = {"vision": {"ranger_parallax": True, "ranger_x_m": float(ox), "ranger_y_m": float(oy),
-                              "ranger_z_m": 0.0}}
-        _VISION[key] = Vision(Camera(), config=cfg or None, backend=backend)
+            vis.update(ranger_parallax=True, ranger_x_m=float(ox), ranger_y_m=float(oy), ranger_z_m=0.0)
+        _VISION[key] = Vision(Camera(), config={"vision": vis}, backend=backend)
     return _VISION[key]
 
 
