@@ -12,7 +12,7 @@
 // kept as one span per row, from which the foreground is cut down to the target (the edge bands
 // between and around the parts included). A part that touches the union but could not join it
 // (it overhangs the union both ways, or the union with it is far from convex) and is large next
-// to the face is another object's face: the region holds more than the target even when its
+// to the union is another object's face: the region holds more than the target even when its
 // outline is convex (a box standing flush beside a cup, a pen box lying against another).
 #pragma once
 #include <cstdint>
@@ -24,7 +24,7 @@ constexpr int kPartBandPx = 4;            ///< the target reaches this far past 
 constexpr double kMergedSolidity = 0.85;  ///< a target region less convex than this holds more than one object
 constexpr double kMinFaceFraction = 0.04; ///< a face under the laser smaller than this is no base to grow from
 constexpr double kForeignSolidity = 0.85; ///< a touching part that left the union less convex than this ...
-constexpr double kForeignFraction = 0.25; ///< ... and has this fraction of the face's area is another object's
+constexpr double kForeignFraction = 0.25; ///< ... and has this fraction of the union's area is another object's
 
 struct Span {
   std::int16_t x0, x1;  ///< x0 > x1: no pixel in the row
@@ -45,6 +45,7 @@ struct PartStat {
 struct PartsGrown {
   int joined;
   std::int32_t foreign_area;
+  std::int32_t union_area;  ///< pixels of the face and the parts joined to it
 };
 
 inline bool span_empty(const Span& s) { return s.x0 > s.x1; }
@@ -64,14 +65,18 @@ inline void band_span(const Span* u, int h, int y, int b, int& x0, int& x1) {
 
 /// Whether the region under the seed holds more than the object: it reaches the frame border
 /// from a face that does not (texture joined up to the border), or, grown from a face worth the
-/// name, it is far from convex or another object's face touches the target's parts
-/// (`foreign_area`, from grow_parts). (Counting the region's pixels
+/// name, it is far from convex; or another object's face touches the target's parts
+/// (`foreign_area` against `union_area`, from grow_parts), the parts being a target worth the
+/// name (a narrow label under the laser is no base alone, the box it belongs to is). (Counting the region's pixels
 /// outside the parts as well took in more clutter but broke round and lying objects whose
 /// shading splits them into parts further apart than kPartAdjacencyPx.)
-inline bool merged_region(bool border_from_enclosed, double solidity, long area, long face_area, long foreign_area) {
+inline bool merged_region(bool border_from_enclosed, double solidity, long area, long face_area, long union_area,
+                          long foreign_area) {
   if (border_from_enclosed) return true;
+  if (static_cast<double>(union_area) >= kMinFaceFraction * static_cast<double>(area) &&
+      static_cast<double>(foreign_area) >= kForeignFraction * static_cast<double>(union_area))
+    return true;
   if (static_cast<double>(face_area) < kMinFaceFraction * static_cast<double>(area)) return false;
-  if (static_cast<double>(foreign_area) >= kForeignFraction * static_cast<double>(face_area)) return true;
   return solidity < kMergedSolidity;
 }
 
@@ -152,10 +157,12 @@ PartsGrown grow_parts(const Run* runs, int n_runs, int h, std::int32_t seed, Eli
   for (int y = 0; y < h; ++y) u[y] = Span{1, 0};
   int uy0 = h, uy1 = -1, ux0 = 32767, ux1 = -1;
   int n_stats = 0;
+  std::int32_t union_area = 0;
   for (int i = 0; i < n_runs; ++i) {
     const Run& r = runs[i];
     const std::int32_t p = r.parent;
     if (p == seed) {
+      union_area += r.x1 - r.x0 + 1;
       Span& s = u[r.y];
       if (span_empty(s)) s = Span{r.x0, r.x1};
       else { if (r.x0 < s.x0) s.x0 = r.x0; if (r.x1 > s.x1) s.x1 = r.x1; }
@@ -183,7 +190,7 @@ PartsGrown grow_parts(const Run* runs, int n_runs, int h, std::int32_t seed, Eli
     const std::int32_t p = runs[i].parent;
     if (p != seed && eligible(p)) slot(p) = 0;
   }
-  if (uy1 < 0) return PartsGrown{0, 0};
+  if (uy1 < 0) return PartsGrown{0, 0, 0};
   int joined = 0;
   for (int pass = 0; pass < 8; ++pass) {
     bool grew = false;
@@ -231,6 +238,8 @@ PartsGrown grow_parts(const Run* runs, int n_runs, int h, std::int32_t seed, Eli
       if (st.x0 < ux0) ux0 = st.x0;
       if (st.x1 > ux1) ux1 = st.x1;
       st.taken = true;
+      for (int i = st.first_run; i <= st.last_run; ++i)
+        if (runs[i].parent == st.part) union_area += runs[i].x1 - runs[i].x0 + 1;
       ++joined;
       grew = true;
     }
@@ -248,7 +257,7 @@ PartsGrown grow_parts(const Run* runs, int n_runs, int h, std::int32_t seed, Eli
       if (runs[i].parent == st.part) area += runs[i].x1 - runs[i].x0 + 1;
     if (area > foreign) foreign = area;
   }
-  return PartsGrown{joined, foreign};
+  return PartsGrown{joined, foreign, union_area};
 }
 
 }  // namespace cvs::detail

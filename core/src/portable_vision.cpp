@@ -653,14 +653,16 @@ bool PortableVision::label_background(const ImageView& f, const LaserSpot& spot,
   // the target's parts: grown from the region under the seed (also when it is a cut object)
   auto* u = static_cast<detail::Span*>(parts_u_);
   grouped_ = cfg_.part_grouping && seed_root >= 0 && (runs_[seed_root].sides == 0 || seed_root == keep);
-  foreign_area_ = 0;
+  foreign_area_ = union_area_ = 0;
   if (grouped_) {
-    foreign_area_ = detail::grow_parts(runs_, n_runs_, h, seed_root,
-                       [&](std::int32_t p) { return runs_[p].sides == 0 && p != keep; },
-                       [&](std::int32_t p) -> std::int32_t& { return runs_[p].contact; }, u,
-                       static_cast<detail::Span*>(parts_tmp_), static_cast<detail::HullPt*>(hull_pts_),
-                       static_cast<detail::PartStat*>(part_stats_), kMaxParts, cfg_.part_min_solidity,
-                       kPartAdjacencyPx).foreign_area;
+    const detail::PartsGrown g = detail::grow_parts(
+        runs_, n_runs_, h, seed_root, [&](std::int32_t p) { return runs_[p].sides == 0 && p != keep; },
+        [&](std::int32_t p) -> std::int32_t& { return runs_[p].contact; }, u,
+        static_cast<detail::Span*>(parts_tmp_), static_cast<detail::HullPt*>(hull_pts_),
+        static_cast<detail::PartStat*>(part_stats_), kMaxParts, cfg_.part_min_solidity,
+        kPartAdjacencyPx);
+    foreign_area_ = g.foreign_area;
+    union_area_ = g.union_area;
   }
   // foreground = all pixels minus the background regions, then opened
   for (int y = 0; y < h; ++y) {
@@ -784,7 +786,7 @@ bool PortableVision::looks_merged(std::int32_t root, int w, int h) noexcept {
   for (std::int32_t i = 0; i < n_runs_; ++i)
     if (runs_[i].parent == root) area += runs_[i].x1 - runs_[i].x0 + 1;
   const double solidity = detail::span_solidity(sp, y0, y1, static_cast<detail::HullPt*>(hull_pts_));
-  return detail::merged_region(border && seed_enclosed_, solidity, area, seed_area_, foreign_area_);
+  return detail::merged_region(border && seed_enclosed_, solidity, area, seed_area_, union_area_, foreign_area_);
 }
 
 bool PortableVision::label_foreground(int w, int h) noexcept {

@@ -322,13 +322,18 @@ TEST_CASE("parts: a label band joins; another object's face beside the target is
   g = grow(runs, 300);
   CHECK(g.joined == 1);
   CHECK(g.foreign_area == 76 * 100);
+  CHECK(g.union_area == 80 * 100 + 80 * 36);
   // the region is flagged as merged by that face alone, its outline convex or not
-  CHECK(cvs::detail::merged_region(false, 0.95, 30000, 8000, g.foreign_area));
-  CHECK_FALSE(cvs::detail::merged_region(false, 0.95, 30000, 8000, 0));
+  CHECK(cvs::detail::merged_region(false, 0.95, 30000, 8000, g.union_area, g.foreign_area));
+  CHECK_FALSE(cvs::detail::merged_region(false, 0.95, 30000, 8000, g.union_area, 0));
   // a small foreign piece (a speck beside the outline) is not another object
-  CHECK_FALSE(cvs::detail::merged_region(false, 0.95, 30000, 8000, 1500));
-  // nor is anything next to a face too small to grow from
-  CHECK_FALSE(cvs::detail::merged_region(false, 0.95, 30000, 1000, 7600));
+  CHECK_FALSE(cvs::detail::merged_region(false, 0.95, 30000, 8000, g.union_area, 1500));
+  // a narrow face (a matchbox's label under the laser, 3 % of the region) is no base to grow
+  // from alone, but the box its parts make up is: a tall can behind it is foreign
+  CHECK(cvs::detail::merged_region(false, 0.95, 30000, 900, 2400, 7600));
+  CHECK_FALSE(cvs::detail::merged_region(false, 0.95, 30000, 900, 900, 0));
+  // nor is anything next to a union too small to be the target
+  CHECK_FALSE(cvs::detail::merged_region(false, 0.95, 30000, 1000, 1000, 7600));
 }
 
 TEST_CASE("parts: a neck centred above the body joins however narrow; a speck of noise does not") {

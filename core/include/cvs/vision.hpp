@@ -241,6 +241,7 @@ class PortableVision final : public VisionEngine {
   bool seed_enclosed_ = false;        // the region under the seed reaches no frame border
   long seed_area_ = 0;                // its pixels
   long foreign_area_ = 0;             // the largest other object's face touching the parts (grow_parts)
+  long union_area_ = 0;               // the face and the parts joined to it
   void* parts_u_ = nullptr;           // the target's parts: union span per row (detail::Span) ...
   void* parts_tmp_ = nullptr;         // ... a trial union
   void* hull_pts_ = nullptr;          // convex hull points (detail::HullPt)

@@ -38,7 +38,7 @@ class OpenCvVision final : public VisionEngine {
   std::vector<detail::HullPt> hull_pts_;
   bool grouped_ = false, seed_enclosed_ = false;
   long seed_area_ = 0;
-  long foreign_area_ = 0;  // the largest other object's face touching the target's parts (grow_parts)
+  detail::PartsGrown parts_{0, 0, 0};  // what grow_parts found: the foreign face, the union's area
 };
 
 namespace {
@@ -232,7 +232,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     }
     // the target's parts (the portable backend's grow_parts over the same runs)
     grouped_ = cfg_.part_grouping && l > 0 && touches[static_cast<std::size_t>(l)] == 0;
-    foreign_area_ = 0;
+    parts_ = detail::PartsGrown{0, 0, 0};
     if (grouped_) {
       part_runs_.clear();
       for (int y = 0; y < h; ++y) {
@@ -255,11 +255,11 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
       std::vector<detail::Span> tmp(static_cast<std::size_t>(h));
       hull_pts_.resize(8u * static_cast<std::size_t>(h + 2));
       std::vector<detail::PartStat> pst(PortableVision::kMaxParts);
-      foreign_area_ = detail::grow_parts(part_runs_.data(), static_cast<int>(part_runs_.size()), h, l,
+      parts_ = detail::grow_parts(part_runs_.data(), static_cast<int>(part_runs_.size()), h, l,
                          [&](std::int32_t p) { return touches[static_cast<std::size_t>(p)] == 0 && p != l; },
                          [&](std::int32_t p) -> std::int32_t& { return slots[static_cast<std::size_t>(p)]; },
                          parts_u_.data(), tmp.data(), hull_pts_.data(), pst.data(), PortableVision::kMaxParts,
-                         cfg_.part_min_solidity, detail::kPartAdjacencyPx).foreign_area;
+                         cfg_.part_min_solidity, detail::kPartAdjacencyPx);
     }
     // the face under the seed, row by row (not when it is an object cut by the border)
     have_face_ = seed_enclosed;
@@ -333,7 +333,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     if (y1 >= 0) {
       const long area = stats_.at<int>(label, cv::CC_STAT_AREA);
       merged = detail::merged_region(border && seed_enclosed_, detail::span_solidity(sp.data(), y0, y1, hull_pts_.data()),
-                                     area, seed_area_, foreign_area_);
+                                     area, seed_area_, parts_.union_area, parts_.foreign_area);
     }
     if (merged) {
       for (int y = 0; y < h; ++y) {
