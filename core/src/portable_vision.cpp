@@ -1070,7 +1070,8 @@ void PortableVision::measure_target(const ImageView& f, std::int32_t root, float
       const Run& r = runs_[i];
       if (r.parent != root) continue;
       if (cols) {
-        for (int x = r.x0; x <= r.x1; ++x) { lo[x] = std::min(lo[x], static_cast<float>(r.y)); hi[x] = std::max(hi[x], static_cast<float>(r.y)); }
+        const float y = r.y;
+        for (int x = r.x0; x <= r.x1; ++x) { lo[x] = std::min(lo[x], y); hi[x] = std::max(hi[x], y); }
       } else {
         lo[r.y] = std::min(lo[r.y], static_cast<float>(r.x0));
         hi[r.y] = std::max(hi[r.y], static_cast<float>(r.x1));
@@ -1122,7 +1123,7 @@ void PortableVision::measure_target(const ImageView& f, std::int32_t root, float
       cfg_.ranger_parallax
           ? range_to_depth(cam_, cfg_.ranger_x_m, cfg_.ranger_y_m, cfg_.ranger_z_m, distance_m, m.centroid_x, m.centroid_y)
           : distance_m;
-  // the base on the table overrules a distance far from its depth
+  // the base on the table overrules a distance far beyond its depth
   const float depth_m = checked_depth(cam_, cfg_, range_depth_m, bottom_row, truncated, m.distance_from_image);
   m.distance_m = depth_m;
   m.long_m = extent_to_metres(cam_, m.long_px, static_cast<float>(u.x()), static_cast<float>(u.y()), depth_m);
@@ -1241,19 +1242,8 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
 float PortableVision::face_median_gradient(const ImageView& f, const LaserSpot& spot) noexcept {
   const int cap = (max_w_ / kSampleColStep + 1) * (max_h_ / kSampleRowStep + 1);
   int n = 0;
-  const std::ptrdiff_t cs = f.channel_stride;
   for_each_local_sample(spot, f.width, f.height, [&](int x, int y) {
-    if (n >= cap) return;
-    std::int32_t m2 = 0;
-    for (int c = 0; c < 3; ++c) {
-      auto px = [&](int xx, int yy) { return static_cast<int>(f.pixel(xx, yy)[c * cs]); };
-      const int gx = (px(x + 1, y - 1) - px(x - 1, y - 1)) + 2 * (px(x + 1, y) - px(x - 1, y)) +
-                     (px(x + 1, y + 1) - px(x - 1, y + 1));
-      const int gy = (px(x - 1, y + 1) + 2 * px(x, y + 1) + px(x + 1, y + 1)) -
-                     (px(x - 1, y - 1) + 2 * px(x, y - 1) + px(x + 1, y - 1));
-      m2 += gx * gx + gy * gy;
-    }
-    hist_[n++] = static_cast<std::uint32_t>(m2);
+    if (n < cap) hist_[n++] = static_cast<std::uint32_t>(detail::grad2_at(f, x, y));
   });
   if (n < 16) return -1.0f;
   std::nth_element(hist_, hist_ + n / 2, hist_ + n);

@@ -611,7 +611,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
       cfg_.ranger_parallax
           ? range_to_depth(cam_, cfg_.ranger_x_m, cfg_.ranger_y_m, cfg_.ranger_z_m, distance_m, m.centroid_x, m.centroid_y)
           : distance_m;
-  // the base on the table overrules a distance far from its depth
+  // the base on the table overrules a distance far beyond its depth
   const float depth_m = checked_depth(cam_, cfg_, range_depth_m, by + bh - 1, m.truncated, m.distance_from_image);
   m.distance_m = depth_m;
   m.long_m = extent_to_metres(cam_, m.long_px, static_cast<float>(ux), static_cast<float>(uy), depth_m);
