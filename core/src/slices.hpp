@@ -40,6 +40,23 @@ inline double agreed_width(float* w, int k) noexcept {
   return w[k / 2];
 }
 
+/// The middle of the lines [0, n) that hold the target (`holds(i)`): from its first to its last
+/// such line, kSliceEndFraction of them left out at either end (caps and tips). False when none.
+template <class Holds>
+inline bool middle_lines(int n, Holds&& holds, int& a, int& b) noexcept {
+  int first = -1, last = -1;
+  for (int i = 0; i < n; ++i)
+    if (holds(i)) {
+      if (first < 0) first = i;
+      last = i;
+    }
+  if (first < 0) return false;
+  const int cut = static_cast<int>(kSliceEndFraction * (last - first + 1));
+  a = first + cut;
+  b = last - cut;
+  return true;
+}
+
 /// Per-slice outer and inner extents of a target along its short axis. `buf` holds 4 * nb floats;
 /// slices are 1 px wide along the long axis, from u0 (the target's smallest long-axis coordinate).
 class SliceWidths {
@@ -71,16 +88,8 @@ class SliceWidths {
   /// -1 when fewer than 5 slices (or fewer than 40 % of the middle slices) have an interior.
   /// Reuses the buffer: call once.
   double thickness() noexcept {
-    int first = -1, last = -1;
-    for (int i = 0; i < nb_; ++i)
-      if (omin_[i] <= omax_[i]) {
-        if (first < 0) first = i;
-        last = i;
-      }
-    if (first < 0) return -1.0;
-    const int n = last - first + 1;
-    const int cut = static_cast<int>(kSliceEndFraction * n);
-    const int a = first + cut, b = last - cut;
+    int a, b;
+    if (!middle_lines(nb_, [&](int i) { return omin_[i] <= omax_[i]; }, a, b)) return -1.0;
     int n_mid = 0, k = 0;
     for (int i = a; i <= b; ++i) {
       if (!(omin_[i] <= omax_[i])) continue;
@@ -162,18 +171,12 @@ inline double edge_peak(G2&& g2, int from, int to, int lo, int hi, std::int32_t 
 template <class G2>
 inline double peak_thickness(const float* lo, const float* hi, int n, int len, double theta, std::int32_t t2,
                              G2&& g2, float* out) noexcept {
-  int first = -1, last = -1;
-  for (int i = 0; i < n; ++i)
-    if (lo[i] <= hi[i]) {
-      if (first < 0) first = i;
-      last = i;
-    }
-  if (first < 0) return -1.0;
-  const int cut = static_cast<int>(kSliceEndFraction * (last - first + 1));
+  int a0, b0;
+  if (!middle_lines(n, [&](int i) { return lo[i] <= hi[i]; }, a0, b0)) return -1.0;
   const double slant = std::fabs(std::cos(theta)) >= std::fabs(std::sin(theta)) ? std::fabs(std::cos(theta))
                                                                                   : std::fabs(std::sin(theta));
   int n_mid = 0, k = 0;
-  for (int i = first + cut; i <= last - cut; ++i) {
+  for (int i = a0; i <= b0; ++i) {
     if (!(lo[i] <= hi[i])) continue;
     ++n_mid;
     const int a = static_cast<int>(lo[i]), b = static_cast<int>(hi[i]);
