@@ -48,14 +48,17 @@ namespace {
 /// and column, with R >= kSpotSaturated whose brightness (B + G + R) exceeds that of all eight
 /// points of a ring kSpotRingPx around it by at least kSpotContrast is a compact blob; the one
 /// that exceeds its ring the most is the spot, its centre the centroid of the saturated pixels
-/// within 12 px that are at least half as much brighter than that ring. A highlight along a can or
+/// within 12 px that are at least half as much brighter than that ring. It must have a red rim:
+/// at least kSpotMinRed pixels within 12 px that pass the spot's red test (laser_min_red,
+/// laser_min_excess), so that a white glint on a blue cup is no spot. A highlight along a can or
 /// a bright stripe of texture is not isolated in every direction; a white cell of a tablecloth is
 /// wider than the ring.
 constexpr int kSpotSaturated = 250;
 constexpr int kSpotRingPx = 10;
 constexpr int kSpotContrast = 120;
+constexpr int kSpotMinRed = 4;
 
-LaserSpot find_bright_blob(const ImageView& f, int x0, int x1, int y0, int y1) noexcept {
+LaserSpot find_bright_blob(const ImageView& f, const VisionConfig& cfg, int x0, int x1, int y0, int y1) noexcept {
   LaserSpot spot{false, 0.0f, 0.0f, 0};
   const std::ptrdiff_t cs = f.channel_stride;
   auto lum = [&](int x, int y) {
@@ -80,15 +83,18 @@ LaserSpot find_bright_blob(const ImageView& f, int x0, int x1, int y0, int y1) n
   constexpr int kRadius = 12;
   const int cut = ring_at_best + best / 2;
   double sx = 0.0, sy = 0.0;
-  int n = 0;
+  int n = 0, n_red = 0;
   for (int y = std::max(0, by - kRadius); y <= std::min(f.height - 1, by + kRadius); ++y)
     for (int x = std::max(0, bx - kRadius); x <= std::min(f.width - 1, bx + kRadius); ++x) {
-      if (f.pixel(x, y)[2 * cs] < kSpotSaturated || lum(x, y) < cut) continue;
+      const std::uint8_t* p = f.pixel(x, y);
+      const int r = p[2 * cs], gb = std::max<int>(p[0], p[cs]);
+      if (r >= cfg.laser_min_red && r - gb >= cfg.laser_min_excess) ++n_red;
+      if (r < kSpotSaturated || lum(x, y) < cut) continue;
       sx += x;
       sy += y;
       ++n;
     }
-  if (n == 0) return spot;  // not reached: the peak pixel itself qualifies
+  if (n == 0 || n_red < kSpotMinRed) return spot;  // (n > 0: the peak pixel itself qualifies)
   spot.found = true;
   spot.x = static_cast<float>(sx / n);
   spot.y = static_cast<float>(sy / n);
@@ -132,12 +138,12 @@ LaserSpot find_laser_spot(const ImageView& f, const VisionConfig& cfg, float aro
       if (e > best) { best = e; bx = x; by = y; }
     }
   }
-  if (best < min_excess) return find_bright_blob(f, x0, x1, y0, y1);
+  if (best < min_excess) return find_bright_blob(f, cfg, x0, x1, y0, y1);
   constexpr int kBand = 48;  // pixels within this much of the peak excess belong to the spot
   const int thr = best - kBand > min_excess ? best - kBand : min_excess;
   long near_peak = 0;
   for (int e = thr; e < 256; ++e) near_peak += hist[e];
-  if (4 * near_peak > cfg.laser_max_pixels) return find_bright_blob(f, x0, x1, y0, y1);  // a red object
+  if (4 * near_peak > cfg.laser_max_pixels) return find_bright_blob(f, cfg, x0, x1, y0, y1);  // a red object
   // pass 2, full resolution around the peak: weighted centroid
   constexpr int kRadius = 12;
   double sx = 0.0, sy = 0.0, sw = 0.0;

@@ -254,6 +254,16 @@ TEST_CASE("the spot on a red object: the compact saturated blob, not a highlight
       for (int c = 0; c < 3; ++c) img[(static_cast<std::size_t>(y) * s.w + x) * 3 + c] = 255;
   m = p.v.measure(packed(img, s.w, s.h), 0.3f, nullptr);
   CHECK(m.seed_source == cvs::SeedSource::Centre);
+  // a white glint without the red rim, on a green object and no laser in the frame: no spot
+  cvs_test::Scene g;
+  g.laser = false;
+  auto glint = cvs_test::render(g);
+  for (int y = 230; y <= 236; ++y)
+    for (int x = 290; x <= 296; ++x)
+      if ((x - 293) * (x - 293) + (y - 233) * (y - 233) <= 9)
+        for (int c = 0; c < 3; ++c) glint[(static_cast<std::size_t>(y) * g.w + x) * 3 + c] = 255;
+  m = p.v.measure(packed(glint, g.w, g.h), 0.3f, nullptr);
+  CHECK(m.seed_source == cvs::SeedSource::Centre);
 }
 
 TEST_CASE("an object cut by the frame border is flagged truncated") {
