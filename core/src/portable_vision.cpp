@@ -1047,20 +1047,8 @@ void PortableVision::measure_target(const ImageView& f, std::int32_t root, float
     short_px = os - 0.5 * band_v;
   }
   if (cfg_.slice_widths && inner && long_px >= detail::kSliceMinElongation * short_px) {
-    // an elongated target: its thickness slice by slice (core/src/slices.hpp)
-    detail::SliceWidths sw(prof_, prof_bins_, u_min - 0.5);
-    for (std::int32_t i = 0; i < n_runs_; ++i) {
-      const Run& r = runs_[i];
-      if (r.parent != root) continue;
-      const std::uint64_t* row = edges_ + static_cast<std::size_t>(r.y) * cur_words_;
-      for (int x = r.x0; x <= r.x1; ++x) {
-        double pu, pv;
-        project(x, r.y, pu, pv);
-        sw.offer(pu, pv, ((row[x >> 6] >> (x & 63)) & 1u) == 0);
-      }
-    }
-    double s = sw.thickness();
-    // edge to edge across the columns (rows) of the target, where the gradient peaks
+    // an elongated target: its thickness edge to edge across its columns (rows), where the
+    // gradient peaks; else slice by slice from the middle of the edge bands (core/src/slices.hpp)
     const bool cols = std::fabs(u.x()) >= std::fabs(u.y());
     const int n = cols ? w : h, len = cols ? h : w;
     float* lo = prof_;
@@ -1081,7 +1069,21 @@ void PortableVision::measure_target(const ImageView& f, std::int32_t root, float
     const double pk = detail::peak_thickness(lo, hi, n, len, std::atan2(u.y(), u.x()), t2, [&](int line, int j) {
       return cols ? detail::grad2_at(f, line, j) : detail::grad2_at(f, j, line);
     }, prof_ + 2 * n);
-    if (pk > 0.0) s = pk;
+    double s = pk;
+    if (!(pk > 0.0)) {
+      detail::SliceWidths sw(prof_, prof_bins_, u_min - 0.5);
+      for (std::int32_t i = 0; i < n_runs_; ++i) {
+        const Run& r = runs_[i];
+        if (r.parent != root) continue;
+        const std::uint64_t* row = edges_ + static_cast<std::size_t>(r.y) * cur_words_;
+        for (int x = r.x0; x <= r.x1; ++x) {
+          double pu, pv;
+          project(x, r.y, pu, pv);
+          sw.offer(pu, pv, ((row[x >> 6] >> (x & 63)) & 1u) == 0);
+        }
+      }
+      s = sw.thickness();
+    }
     if (s > 0.0) short_px = s;
   }
   if (cfg_.face_refinement) {

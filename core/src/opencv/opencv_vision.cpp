@@ -538,24 +538,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     short_px = olv - 0.5 * band_v;
   }
   if (cfg_.slice_widths && have_inner && long_px >= detail::kSliceMinElongation * short_px) {
-    // an elongated target: its thickness slice by slice (the portable backend's)
-    double u0 = 1e30;
-    for (int y = 0; y < h; ++y) {
-      const std::uint8_t* t = target_.ptr<std::uint8_t>(y);
-      for (int x = 0; x < w; ++x)
-        if (t[x]) u0 = std::min(u0, (x - mx) * ux + (y - my) * uy);
-    }
-    const int nb = static_cast<int>(std::sqrt(static_cast<double>(w) * w + static_cast<double>(h) * h)) + 8;
-    std::vector<float> buf(4u * static_cast<std::size_t>(nb));
-    detail::SliceWidths sw(buf.data(), nb, u0 - 0.5);
-    for (int y = 0; y < h; ++y) {
-      const std::uint8_t* t = target_.ptr<std::uint8_t>(y);
-      const std::uint8_t* e = edges_.ptr<std::uint8_t>(y);
-      for (int x = 0; x < w; ++x)
-        if (t[x]) sw.offer((x - mx) * ux + (y - my) * uy, (x - mx) * vx + (y - my) * vy, e[x] == 0);
-    }
-    double s = sw.thickness();
-    // edge to edge across the columns (rows) of the target (the portable backend's)
+    // an elongated target: its thickness edge to edge, else slice by slice (the portable backend's)
     const bool cols = std::fabs(ux) >= std::fabs(uy);
     const int n = cols ? w : h, len = cols ? h : w;
     std::vector<float> lo(static_cast<std::size_t>(n), 1e30f), hi(static_cast<std::size_t>(n), -1e30f),
@@ -574,7 +557,25 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     const double pk = detail::peak_thickness(lo.data(), hi.data(), n, len, std::atan2(uy, ux), t2, [&](int line, int j) {
       return cols ? detail::grad2_at(f, line, j) : detail::grad2_at(f, j, line);
     }, widths.data());
-    if (pk > 0.0) s = pk;
+    double s = pk;
+    if (!(pk > 0.0)) {
+      double u0 = 1e30;
+      for (int y = 0; y < h; ++y) {
+        const std::uint8_t* t = target_.ptr<std::uint8_t>(y);
+        for (int x = 0; x < w; ++x)
+          if (t[x]) u0 = std::min(u0, (x - mx) * ux + (y - my) * uy);
+      }
+      const int nb = static_cast<int>(std::sqrt(static_cast<double>(w) * w + static_cast<double>(h) * h)) + 8;
+      std::vector<float> buf(4u * static_cast<std::size_t>(nb));
+      detail::SliceWidths sw(buf.data(), nb, u0 - 0.5);
+      for (int y = 0; y < h; ++y) {
+        const std::uint8_t* t = target_.ptr<std::uint8_t>(y);
+        const std::uint8_t* e = edges_.ptr<std::uint8_t>(y);
+        for (int x = 0; x < w; ++x)
+          if (t[x]) sw.offer((x - mx) * ux + (y - my) * uy, (x - mx) * vx + (y - my) * vy, e[x] == 0);
+      }
+      s = sw.thickness();
+    }
     if (s > 0.0) short_px = s;
   }
   if (cfg_.face_refinement) {
