@@ -124,7 +124,7 @@ def test_cli_runs_a_tiny_study(tmp_path, capsys):
     assert code == 0
     out = capsys.readouterr().out
     assert "paper (Dosen 2010)" in out and "Pen box 2" in out and "JPEG quality 80" in out
-    assert "SRF04 offset +1.50 cm subtracted" in out
+    assert "SRF04 readings corrected to (reading -1.50 cm) / 1.0000" in out
     assert (tmp_path / "ev" / "results.json").exists()
     code = main(["evaluate", "--only", "rubber-1", "--objects", "extra", "--out", str(tmp_path / "x")])
     assert code == 2
@@ -147,21 +147,38 @@ def test_failure_causes_are_attributed_in_order():
     assert failure_cause(base) == "segmentation"
 
 
-def test_srf04_calibration_on_a_flat_plate_removes_the_walk_error():
-    from cvs_embedded.sim.study import CALIBRATION_PLATE, calibrate_srf04, calibrated
+def test_srf04_calibration_removes_the_walk_error_of_a_graspable_object():
+    from cvs_embedded.sim.objects import get_object
+    from cvs_embedded.sim.study import calibrate_srf04, calibrated
     from cvs_embedded.sim.trials import simulate_trial
     from cvs_embedded.sim.ultrasound import SRF04
 
-    off = calibrate_srf04(seed=0)
-    # the echo's rise to the threshold makes the raw reading long by a centimetre or two
-    assert 0.005 < off < 0.04
-    trial = simulate_trial(CALIBRATION_PLATE, 0.45, "plain", seed=99, n_frames=10, ultrasound=SRF04(), ss=1)
-    raw = np.array([f.distance_m - f.truth.distance_m for f in trial.frames if f.distance_m is not None])
-    assert len(raw) >= 8
-    assert abs(np.median(raw - off)) < abs(np.median(raw))
-    assert abs(np.median(raw - off)) < 0.008
+    off, scale = calibrate_srf04(seed=0, trials=1)
+    # the echo's rise to the threshold makes the raw reading long, the more so the further
+    assert -0.01 < off < 0.02 and 1.0 < scale < 1.08
+    assert (off, scale) == calibrate_srf04(seed=0, trials=1)
+    # an object that is not the calibration target: the corrected readings are nearer the truth
+    trial = simulate_trial(get_object("Small bottle"), 0.45, "plain", seed=99, n_frames=10, ultrasound=SRF04(), ss=1)
+    pairs = [(f.distance_m, f.truth.distance_m) for f in trial.frames if f.distance_m is not None]
+    assert len(pairs) >= 8
+    raw = np.median([r / t - 1 for r, t in pairs])
+    fixed = np.median([(r - off) / scale / t - 1 for r, t in pairs])
+    assert raw > 0.02 and abs(fixed) < 0.5 * raw and abs(fixed) < 0.02
+    p_off, p_scale = calibrate_srf04(seed=0, target="plate", trials=1)
+    assert -0.01 < p_off < 0.04 and 0.98 < p_scale < 1.08 and (p_off, p_scale) != (off, scale)
+    with pytest.raises(ValueError, match="calibration target 'wall'"):
+        calibrate_srf04(target="wall")
+    with pytest.raises(ValueError, match="two different distances"):
+        calibrate_srf04(distances=(0.3, 0.3))
     # the study calibrates only when it uses the SRF04 and is given no offset
-    assert calibrated(StudyConfig(srf04_offset_m=0.01)).srf04_offset_m == 0.01
+    assert calibrated(StudyConfig(srf04_offset_m=0.01)).srf04_scale == 1.0
+    assert calibrated(StudyConfig(srf04_offset_m=0.01, srf04_scale=1.02)).srf04_scale == 1.02
     assert calibrated(StudyConfig(ultrasound="ideal")).srf04_offset_m is None
     with pytest.raises(ValueError, match="srf04_offset_m"):
         StudyConfig(srf04_offset_m=0.5)
+    with pytest.raises(ValueError, match="srf04_scale needs srf04_offset_m"):
+        StudyConfig(srf04_scale=1.02)
+    with pytest.raises(ValueError, match="srf04_scale must be"):
+        StudyConfig(srf04_offset_m=0.0, srf04_scale=2.0)
+    with pytest.raises(ValueError, match="srf04_target"):
+        StudyConfig(srf04_target="wall")

@@ -71,8 +71,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--ultrasound", choices=("srf04", "ideal"), default="srf04",
                    help="simulated SRF04 readings or the ideal distance (default srf04)")
     p.add_argument("--srf04-offset", type=float, default=None, metavar="METRES",
-                   help="subtract this from every SRF04 reading (default: calibrate the simulated ranger on a "
-                        "flat plate first, as a lab would; 0 = raw readings)")
+                   help="correct every SRF04 reading to (reading - METRES) / SCALE (default: calibrate the "
+                        "simulated ranger first, as a lab would; 0 = raw readings)")
+    p.add_argument("--srf04-scale", type=float, default=None, metavar="SCALE",
+                   help="the calibration's scale, with --srf04-offset (default 1)")
+    p.add_argument("--srf04-calibration", choices=("can", "plate"), default="can",
+                   help="what the ranger is calibrated on: a standing 7 cm cylinder, whose echo is as weak as "
+                        "the graspable objects', or a flat 20 x 30 cm plate (default can)")
     p.add_argument("--jpeg", type=int, metavar="QUALITY", help="JPEG-compress every frame at this quality (5-100)")
     p.add_argument("--frames", type=_positive_int, default=10, help="frames per trial (default 10, as in the paper)")
     p.add_argument("--backend", choices=("portable", "opencv"), default="portable", help="vision backend")
@@ -97,7 +102,8 @@ def run(args: argparse.Namespace) -> int:
                       objects=args.objects, ultrasound=args.ultrasound, seed=args.seed, n_frames=args.frames,
                       jobs=jobs, backend=args.backend,
                       only=tuple(t.strip() for t in args.only.split(",") if t.strip()), jpeg_quality=args.jpeg,
-                      srf04_offset_m=args.srf04_offset)
+                      srf04_offset_m=args.srf04_offset, srf04_scale=args.srf04_scale,
+                      srf04_target=args.srf04_calibration)
     if not cfg.object_list():
         raise CliError(f"--only {args.only!r} selects none of the {args.objects} objects")
     out = Path(args.out)

@@ -64,6 +64,14 @@ def is_functional(truth: str, pred: str | None) -> bool:
     return truth == "B" and pred == "TS"
 
 
+CALIBRATION_PLATE = ObjectSpec("Calibration plate", "PL", 0.20, 0.30, "box", 0.02, (0.6, 0.6, 0.6),
+                               source="calibration")
+CALIBRATION_CAN = ObjectSpec("Calibration can", "PM", 0.07, 0.12, "cylinder", 0.07, (0.6, 0.6, 0.6),
+                             source="calibration", upright=True)
+#: what the ranger can be calibrated on (StudyConfig.srf04_target, calibrate_srf04)
+CALIBRATION_TARGETS = {"can": CALIBRATION_CAN, "plate": CALIBRATION_PLATE}
+
+
 @dataclass(frozen=True)
 class StudyConfig:
     trials: int = 5
@@ -78,10 +86,16 @@ class StudyConfig:
     ss: int = 3
     only: tuple[str, ...] = ()         # restrict to these object names (empty: all of ``objects``)
     jpeg_quality: int | None = None    # compress every frame as JPEG of this quality (webcam MJPEG)
-    # The SRF04 reads long by its walk error (the echo's rise to the threshold). A lab calibrates
-    # the ranger against a flat plate before the experiment and subtracts the offset it finds:
-    # None = calibrate (calibrate_srf04), a number = that offset [m], 0 = raw readings.
+    # The SRF04 reads long by its walk error: a weak echo crosses the detection threshold later in
+    # its burst, so the error grows with the range and depends on what returns the echo. A lab
+    # calibrates the ranger before the experiment: readings of a calibration target at known
+    # distances, a straight line through them (reading = offset + scale x distance), and every
+    # reading then corrected to (reading - offset) / scale. srf04_target picks the target
+    # (CALIBRATION_TARGETS); srf04_offset_m None = calibrate, a number = that offset [m] with
+    # srf04_scale (None = 1); 0 and None = raw readings.
     srf04_offset_m: float | None = None
+    srf04_scale: float | None = None
+    srf04_target: str = "can"
 
     def __post_init__(self) -> None:
         if isinstance(self.trials, bool) or not isinstance(self.trials, int) or self.trials < 1:
@@ -112,6 +126,15 @@ class StudyConfig:
                                                     and -0.2 <= self.srf04_offset_m <= 0.2):
             raise ValueError(f"srf04_offset_m must be None (calibrate) or a number of metres in [-0.2, 0.2], "
                              f"got {self.srf04_offset_m!r}")
+        if self.srf04_scale is not None:
+            if not (isinstance(self.srf04_scale, (int, float)) and math.isfinite(self.srf04_scale)
+                    and 0.8 <= self.srf04_scale <= 1.25):
+                raise ValueError(f"srf04_scale must be None or a number in [0.8, 1.25], got {self.srf04_scale!r}")
+            if self.srf04_offset_m is None:
+                raise ValueError("srf04_scale needs srf04_offset_m: give both, or neither to calibrate")
+        if self.srf04_target not in CALIBRATION_TARGETS:
+            raise ValueError(f"srf04_target must be one of {', '.join(CALIBRATION_TARGETS)}, "
+                             f"got {self.srf04_target!r}")
         if self.jpeg_quality is not None and not 5 <= self.jpeg_quality <= 100:
             raise ValueError(f"jpeg_quality must be in [5, 100], got {self.jpeg_quality!r}")
         names = {o.name.lower() for o in all_objects()} | {o.key for o in all_objects()}
@@ -207,39 +230,64 @@ def trial_seed(seed: int, obj_index: int, dist_index: int, condition: str, k: in
     return int(np.random.SeedSequence([seed, obj_index, dist_index, ci, k]).generate_state(1)[0])
 
 
-CALIBRATION_PLATE = ObjectSpec("Calibration plate", "PL", 0.20, 0.30, "box", 0.02, (0.6, 0.6, 0.6),
-                               source="calibration")
+def calibrate_srf04(seed: int = 0, target: str = "can", distances: Sequence[float] = (0.25, 0.35, 0.45, 0.55),
+                    trials: int = 3, n_frames: int = 10) -> tuple[float, float]:
+    """The SRF04's calibration as a lab measures it: ``trials`` x ``n_frames`` readings of the
+    calibration target ``target`` (CALIBRATION_TARGETS) square to the beam at each known
+    distance, and the straight line through the medians per distance: reading = offset + scale x
+    distance. Returns (offset [m], scale).
 
-
-def calibrate_srf04(seed: int = 0, distances: Sequence[float] = (0.30, 0.40, 0.50), n_frames: int = 20) -> float:
-    """The SRF04's offset as a lab measures it: readings of a flat plate (20 x 30 cm, square to
-    the beam) at known distances, minus those distances; the median [m]."""
-    diffs = []
+    The target matters because the walk error does: a flat plate returns far more than anything
+    the hand grasps, so its echo crosses the threshold early and its line leaves the weaker
+    echoes of cans, boxes and balls reading long by a few per cent; the default, a standing
+    7 cm cylinder, returns an echo of the strength of the graspable objects."""
+    if target not in CALIBRATION_TARGETS:
+        raise ValueError(f"unknown calibration target {target!r}; expected one of {', '.join(CALIBRATION_TARGETS)}")
+    if len(distances) < 2 or len(set(distances)) < 2:
+        raise ValueError(f"the calibration needs at least two different distances, got {tuple(distances)!r}")
+    spec = CALIBRATION_TARGETS[target]
+    xs, ys = [], []
     for i, d in enumerate(distances):
-        trial = simulate_trial(CALIBRATION_PLATE, float(d), "plain", seed=int(seed) * 1000 + i, n_frames=n_frames,
-                               ultrasound=SRF04(), ss=1)
-        diffs += [f.distance_m - f.truth.distance_m for f in trial.frames if f.distance_m is not None]
-    if not diffs:
-        raise RuntimeError("the simulated SRF04 returned no echo from the calibration plate")
-    return float(np.median(diffs))
+        true, read = [], []
+        for k in range(trials):
+            trial = simulate_trial(spec, float(d), "plain", seed=int(seed) * 1000 + i * 10 + k, n_frames=n_frames,
+                                   ultrasound=SRF04(), ss=1)
+            for f in trial.frames:
+                if f.distance_m is not None:
+                    true.append(f.truth.distance_m)
+                    read.append(f.distance_m)
+        if len(read) < max(3, trials * n_frames // 2):
+            raise RuntimeError(f"the simulated SRF04 heard the calibration {target} at {d} m in only "
+                               f"{len(read)} of {trials * n_frames} pings")
+        xs.append(float(np.median(true)))
+        ys.append(float(np.median(read)))
+    scale, offset = np.polyfit(xs, ys, 1)
+    return float(offset), float(scale)
 
 
 def calibrated(cfg: StudyConfig) -> StudyConfig:
-    """``cfg`` with the SRF04 offset measured (calibrate_srf04) when it uses the SRF04 and gives none."""
-    if cfg.ultrasound == "srf04" and cfg.srf04_offset_m is None:
-        return replace(cfg, srf04_offset_m=calibrate_srf04(cfg.seed))
+    """``cfg`` with the SRF04 calibration measured (calibrate_srf04) when it uses the SRF04 and gives
+    no offset; a given offset keeps its scale (1 when none is given)."""
+    if cfg.ultrasound != "srf04":
+        return cfg
+    if cfg.srf04_offset_m is None:
+        off, scale = calibrate_srf04(cfg.seed, cfg.srf04_target)
+        return replace(cfg, srf04_offset_m=off, srf04_scale=scale)
+    if cfg.srf04_scale is None:
+        return replace(cfg, srf04_scale=1.0)
     return cfg
 
 
 def evaluate_trial(trial: Trial, backend: str, seed: int, k: int, offset_m: float = 0.0,
-                   ranger: bool = True) -> TrialResult:
-    """Run the vision system on one simulated trial (readings minus the ranger's calibrated
-    ``offset_m``; ``ranger``: they are SRF04 ranges, not the true depth of the ideal mode)."""
+                   ranger: bool = True, scale: float = 1.0) -> TrialResult:
+    """Run the vision system on one simulated trial, every reading corrected by the ranger's
+    calibration to (reading - ``offset_m``) / ``scale``; ``ranger``: they are SRF04 ranges, not the
+    true depth of the ideal mode."""
     v = _vision(backend, ranger)
     keep = [i for i, f in enumerate(trial.frames) if f.distance_m is not None]
     if keep:
         dec = v.estimate([trial.frames[i].image for i in keep],
-                         [max(0.031, trial.frames[i].distance_m - offset_m) for i in keep])
+                         [max(0.031, (trial.frames[i].distance_m - offset_m) / scale) for i in keep])
         pred = None if dec.grasp is None else str(dec.grasp)
         s, l_, nv = float(dec.short_m), float(dec.long_m), int(dec.n_valid)
         reasons = Counter("found" if m.found else str(m.reason) for m in dec.measurements)
@@ -249,7 +297,7 @@ def evaluate_trial(trial: Trial, backend: str, seed: int, k: int, offset_m: floa
         reasons, seeds = Counter(), Counter()
     reasons["no_echo"] += len(trial.frames) - len(keep)
     tr = [f.truth for f in trial.frames]
-    readings = [f.distance_m - offset_m for f in trial.frames if f.distance_m is not None]
+    readings = [(f.distance_m - offset_m) / scale for f in trial.frames if f.distance_m is not None]
     return TrialResult(
         object=trial.spec.name, truth=trial.spec.grasp, condition=trial.condition,
         distance_m=trial.nominal_distance_m, trial=k, seed=seed, pred=pred, short_m=s, long_m=l_, n_valid=nv,
@@ -269,8 +317,10 @@ def _task(args: tuple) -> TrialResult:
     trial = simulate_trial(spec, dist, cond, seed=seed, n_frames=cfg.n_frames,
                            ultrasound=None if cfg.ultrasound == "ideal" else SRF04(), ss=cfg.ss,
                            sensor=SensorParams(jpeg_quality=cfg.jpeg_quality))
-    offset = cfg.srf04_offset_m if cfg.ultrasound == "srf04" and cfg.srf04_offset_m is not None else 0.0
-    return evaluate_trial(trial, cfg.backend, seed, k, offset, ranger=cfg.ultrasound == "srf04")
+    srf = cfg.ultrasound == "srf04"
+    offset = cfg.srf04_offset_m if srf and cfg.srf04_offset_m is not None else 0.0
+    scale = cfg.srf04_scale if srf and cfg.srf04_scale is not None else 1.0
+    return evaluate_trial(trial, cfg.backend, seed, k, offset, ranger=srf, scale=scale)
 
 
 def study_tasks(cfg: StudyConfig) -> list[tuple]:
@@ -311,8 +361,8 @@ class Progress:
 def run_study(cfg: StudyConfig, progress: bool = True,
               on_result: Callable[[TrialResult], None] | None = None) -> list[TrialResult]:
     """Run every trial of the study (in ``cfg.jobs`` processes) and return the results in order.
-    With the SRF04 and no offset given, the ranger is calibrated first (``cfg.srf04_offset_m`` is
-    set to what calibrate_srf04 finds)."""
+    With the SRF04 and no offset given, the ranger is calibrated first (``cfg.srf04_offset_m`` and
+    ``cfg.srf04_scale`` are set to what calibrate_srf04 finds)."""
     cfg = calibrated(cfg)
     tasks = study_tasks(cfg)
     bar = Progress(len(tasks)) if progress else None
@@ -462,8 +512,10 @@ def format_report(summary: dict[str, Any], cfg: StudyConfig) -> str:
              f"backend {cfg.backend}, seed {cfg.seed}"
              + (f", JPEG quality {cfg.jpeg_quality}" if cfg.jpeg_quality is not None else "") + ")")
     if cfg.ultrasound == "srf04" and cfg.srf04_offset_m is not None:
-        L.append(f"SRF04 offset {100 * cfg.srf04_offset_m:+.2f} cm subtracted from every reading "
-                 f"(calibrated on a flat plate at 0.30, 0.40 and 0.50 m; --srf04-offset 0 for raw readings)")
+        scale = 1.0 if cfg.srf04_scale is None else cfg.srf04_scale
+        L.append(f"SRF04 readings corrected to (reading {-100 * cfg.srf04_offset_m:+.2f} cm) / {scale:.4f} "
+                 f"(--srf04-offset/--srf04-scale; measured on the calibration {cfg.srf04_target} at 0.25-0.55 m "
+                 f"unless given; --srf04-offset 0 for raw readings)")
     L.append("")
     head = f"{'':24s}" + "".join(f"{METRIC_TITLES[m]:>13s}" for m in METRICS) + f"{'trials':>8s}"
     L.append(head)
