@@ -25,6 +25,7 @@ constexpr double kMergedSolidity = 0.85;  ///< a target region less convex than 
 constexpr double kMinFaceFraction = 0.04; ///< a face under the laser smaller than this is no base to grow from
 constexpr double kForeignSolidity = 0.85; ///< a touching part that left the union less convex than this ...
 constexpr double kForeignFraction = 0.25; ///< ... and has this fraction of the union's area is another object's
+constexpr int kMinPartExtentPct = 10;     ///< a part that widens the union spans this % of its side (not a texture cell)
 
 struct Span {
   std::int16_t x0, x1;  ///< x0 > x1: no pixel in the row
@@ -158,39 +159,67 @@ PartsGrown grow_parts(const Run* runs, int n_runs, int h, std::int32_t seed, Eli
   int uy0 = h, uy1 = -1, ux0 = 32767, ux1 = -1;
   int n_stats = 0;
   std::int32_t union_area = 0;
-  for (int i = 0; i < n_runs; ++i) {
+  for (int i = 0; i < n_runs; ++i) {  // the face
+    const Run& r = runs[i];
+    if (r.parent != seed) continue;
+    union_area += r.x1 - r.x0 + 1;
+    Span& s = u[r.y];
+    if (span_empty(s)) s = Span{r.x0, r.x1};
+    else { if (r.x0 < s.x0) s.x0 = r.x0; if (r.x1 > s.x1) s.x1 = r.x1; }
+    if (r.y < uy0) uy0 = r.y;
+    if (r.y > uy1) uy1 = r.y;
+    if (r.x0 < ux0) ux0 = r.x0;
+    if (r.x1 > ux1) ux1 = r.x1;
+  }
+  if (uy1 < 0) return PartsGrown{0, 0, 0};
+  // The candidates: every eligible part, or, when there are more than max_stats (the cells of a
+  // textured wall or tablecloth), those with a run within a window around the face, narrowed
+  // until they fit -- the budget goes to the parts nearest the face, not to the first ones in
+  // raster order (which left the bands of a can on a check tablecloth out).
+  // slot(p): -2 marks a candidate not yet given a stat.
+  auto mark = [&](int wx0, int wx1, int wy0, int wy1) {
+    int n = 0;
+    for (int i = 0; i < n_runs; ++i) {
+      const Run& r = runs[i];
+      const std::int32_t p = r.parent;
+      if (p == seed || r.y < wy0 || r.y > wy1 || r.x1 < wx0 || r.x0 > wx1 || !eligible(p)) continue;
+      std::int32_t& sl = slot(p);
+      if (sl == 0) { sl = -2; ++n; }
+    }
+    return n;
+  };
+  auto unmark = [&]() {
+    for (int i = 0; i < n_runs; ++i) {
+      const std::int32_t p = runs[i].parent;
+      if (p != seed && eligible(p)) slot(p) = 0;
+    }
+  };
+  const bool crowded = mark(-32768, 32767, -32768, 32767) > max_stats;
+  if (crowded) {
+    const int fw = ux1 - ux0 + 1, fh = uy1 - uy0 + 1;
+    for (int m = 2 * (fw > fh ? fw : fh);; m /= 2) {
+      unmark();
+      if (mark(ux0 - m, ux1 + m, uy0 - m, uy1 + m) <= max_stats || m <= adj) break;
+    }
+  }
+  for (int i = 0; i < n_runs; ++i) {  // the candidates' stats, over all their runs
     const Run& r = runs[i];
     const std::int32_t p = r.parent;
-    if (p == seed) {
-      union_area += r.x1 - r.x0 + 1;
-      Span& s = u[r.y];
-      if (span_empty(s)) s = Span{r.x0, r.x1};
-      else { if (r.x0 < s.x0) s.x0 = r.x0; if (r.x1 > s.x1) s.x1 = r.x1; }
-      if (r.y < uy0) uy0 = r.y;
-      if (r.y > uy1) uy1 = r.y;
-      if (r.x0 < ux0) ux0 = r.x0;
-      if (r.x1 > ux1) ux1 = r.x1;
-      continue;
-    }
-    if (!eligible(p)) continue;
+    if (p == seed || !eligible(p)) continue;
     std::int32_t& sl = slot(p);
-    if (sl == 0) {
+    if (sl == 0 || sl == -1) continue;
+    if (sl == -2) {
       if (n_stats >= max_stats) { sl = -1; continue; }
       stats[n_stats] = PartStat{p, i, i, r.x0, r.x1, r.y, r.y, false, -1.0f};
       sl = ++n_stats;
     }
-    if (sl < 0) continue;
     PartStat& st = stats[sl - 1];
     st.last_run = i;
     if (r.x0 < st.x0) st.x0 = r.x0;
     if (r.x1 > st.x1) st.x1 = r.x1;
     st.y1 = r.y;
   }
-  for (int i = 0; i < n_runs; ++i) {  // reset the slots
-    const std::int32_t p = runs[i].parent;
-    if (p != seed && eligible(p)) slot(p) = 0;
-  }
-  if (uy1 < 0) return PartsGrown{0, 0, 0};
+  unmark();  // reset the slots
   int joined = 0;
   for (int pass = 0; pass < 8; ++pass) {
     bool grew = false;
@@ -216,6 +245,19 @@ PartsGrown grow_parts(const Run* runs, int n_runs, int h, std::int32_t seed, Eli
         const int tw = (ux1 - ux0 + 1) * 3 / 20 > 4 ? (ux1 - ux0 + 1) * 3 / 20 : 4;
         centred = in_cols && !in_rows && (st.y1 < uy0 || st.y0 > uy1) && (dc < 0 ? -dc : dc) <= 2 * tc &&
                   st.x1 - st.x0 + 1 >= tw;
+      }
+      // Among the cells of a textured wall or tablecloth (more candidates than the budget), a part
+      // that widens the union spans a good part of the side it joins: a band or a top face above
+      // or below spans the union's width, a side face or a cap beside it its height. The cells
+      // beside the target do not, and would otherwise creep in one by one, each keeping the union
+      // convex. (A centred part above or below is the object's own however narrow; a part within
+      // the union's box widens nothing. On a plain ground the few small parts at the outline are
+      // the object's own -- the studs on a Lego brick -- and join by solidity alone.)
+      if (crowded && !centred) {
+        const bool grows_x = st.x0 < ux0 || st.x1 > ux1, grows_y = st.y0 < uy0 || st.y1 > uy1;
+        const bool wide = 100 * (st.x1 - st.x0 + 1) >= kMinPartExtentPct * (ux1 - ux0 + 1);
+        const bool tall = 100 * (st.y1 - st.y0 + 1) >= kMinPartExtentPct * (uy1 - uy0 + 1);
+        if (grows_x && grows_y ? !(wide || tall) : (grows_x && !tall) || (grows_y && !wide)) continue;
       }
       if (!touches_union(runs, st, u, h, adj)) continue;
       const int y0 = st.y0 < uy0 ? st.y0 : uy0, y1 = st.y1 > uy1 ? st.y1 : uy1;

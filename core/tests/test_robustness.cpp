@@ -294,18 +294,21 @@ void add_rect(std::vector<PartRun>& runs, int part, int x0, int x1, int y0, int 
   for (int y = y0; y <= y1; ++y) runs.push_back(PartRun{static_cast<std::int16_t>(x0), static_cast<std::int16_t>(x1),
                                                          static_cast<std::int16_t>(y), part});
 }
-cvs::detail::PartsGrown grow(std::vector<PartRun> runs, int h) {
+cvs::detail::PartsGrown grow(std::vector<PartRun> runs, int h, int n_parts = 8, int max_stats = 8) {
   // raster order, as the labelling leaves them
   std::sort(runs.begin(), runs.end(), [](const PartRun& a, const PartRun& b) {
     return a.y != b.y ? a.y < b.y : a.x0 < b.x0;
   });
-  std::vector<std::int32_t> slots(8, 0);
+  std::vector<std::int32_t> slots(static_cast<std::size_t>(n_parts), 0);
   std::vector<cvs::detail::Span> u(static_cast<std::size_t>(h)), tmp(static_cast<std::size_t>(h));
   std::vector<cvs::detail::HullPt> pts(8u * static_cast<std::size_t>(h + 2));
-  std::vector<cvs::detail::PartStat> stats(8);
-  return cvs::detail::grow_parts(runs.data(), static_cast<int>(runs.size()), h, 1, [](std::int32_t) { return true; },
-                                 [&](std::int32_t p) -> std::int32_t& { return slots[static_cast<std::size_t>(p)]; },
-                                 u.data(), tmp.data(), pts.data(), stats.data(), 8, 0.9, 10);
+  std::vector<cvs::detail::PartStat> stats(static_cast<std::size_t>(max_stats));
+  const cvs::detail::PartsGrown g = cvs::detail::grow_parts(
+      runs.data(), static_cast<int>(runs.size()), h, 1, [](std::int32_t) { return true; },
+      [&](std::int32_t p) -> std::int32_t& { return slots[static_cast<std::size_t>(p)]; }, u.data(), tmp.data(),
+      pts.data(), stats.data(), max_stats, 0.9, 10);
+  for (std::int32_t v : slots) CHECK(v == 0);  // the slots are reset
+  return g;
 }
 }  // namespace
 
@@ -334,6 +337,35 @@ TEST_CASE("parts: a label band joins; another object's face beside the target is
   CHECK_FALSE(cvs::detail::merged_region(false, 0.95, 30000, 900, 900, 0));
   // nor is anything next to a union too small to be the target
   CHECK_FALSE(cvs::detail::merged_region(false, 0.95, 30000, 1000, 1000, 7600));
+}
+
+TEST_CASE("parts: the budget goes to the parts nearest the face; texture cells beside it stay out") {
+  // 40 cells of a textured wall above the target, first in raster order, more than the budget of 8
+  std::vector<PartRun> runs;
+  int id = 3;
+  for (int k = 0; k < 40; ++k, ++id) add_rect(runs, id, 10 * k, 10 * k + 5, 10 + 10 * (k % 3), 15 + 10 * (k % 3));
+  add_rect(runs, 1, 100, 179, 100, 199);  // the face under the laser
+  add_rect(runs, 2, 100, 179, 204, 239);  // a band below it, within its columns
+  cvs::detail::PartsGrown g = grow(runs, 300, 64, 8);
+  CHECK(g.joined == 1);
+  CHECK(g.union_area == 80 * 100 + 80 * 36);
+  // cells of a check tablecloth beside the target, 6 px of its 140: each would keep the union
+  // convex, but none spans a tenth of the side it joins
+  for (int k = 0; k < 3; ++k, ++id) add_rect(runs, id, 183 + 8 * k, 188 + 8 * k, 150, 155);
+  g = grow(runs, 300, 64, 8);
+  CHECK(g.joined == 1);
+  CHECK(g.union_area == 80 * 100 + 80 * 36);
+  // a side face beside the target spanning its height does join
+  add_rect(runs, id, 80, 96, 100, 239);
+  g = grow(runs, 300, 64, 8);
+  CHECK(g.joined == 2);
+  // on a plain ground (no more candidates than the budget) the small pieces at the outline are the
+  // object's own (the studs on a brick) and join by solidity alone
+  std::vector<PartRun> brick;
+  add_rect(brick, 1, 100, 179, 100, 149);
+  for (int k = 0; k < 3; ++k) add_rect(brick, 2 + k, 104 + 28 * k, 109 + 28 * k, 94, 97);
+  CHECK(grow(brick, 300, 8, 8).joined == 3);
+  CHECK(grow(brick, 300, 8, 2).joined == 0);  // (crowded: the budget of 2 is exceeded)
 }
 
 TEST_CASE("parts: a neck centred above the body joins however narrow; a speck of noise does not") {
