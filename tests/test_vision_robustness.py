@@ -83,6 +83,29 @@ def test_backends_agree_on_the_parts(clutter_trials, name):
         assert ma.long_px == pytest.approx(mb.long_px, abs=1e-3)
 
 
+def test_a_ball_in_front_of_clutter_without_a_face_under_the_spot_is_the_ball():
+    # the tennis ball at 0.50 m in clutter (the study's trial, seed 0): a bottle stands behind it and
+    # a box beside it, all three one region of the fill. At the first threshold the ball's shading
+    # is edge through and through, so the spot has no face to grow the ball's parts from; the
+    # attempt at 2.5 times the threshold gives it one, and the region is the ball alone
+    # (before: S 10.7 cm, L 14.7 cm, a palmar grasp)
+    trial = simulate_trial(sim.get_object("Tennis ball"), 0.50, "clutter", seed=954108764, n_frames=4,
+                           ultrasound=SRF04())
+    a, b = cvs.Vision(CAM), cvs.Vision(CAM, backend="opencv")
+    thresholds = []
+    for f in trial.frames:
+        m = a.measure(f.image, f.truth.distance_m)
+        thresholds.append(m.edge_threshold)
+        assert m.found and m.seed_source == "laser"
+        assert m.short_m == pytest.approx(f.truth.silhouette_short_m, rel=0.06)
+        assert m.long_m == pytest.approx(f.truth.silhouette_long_m, rel=0.06)
+        mb = b.measure(f.image, f.truth.distance_m)
+        assert (mb.short_px, mb.long_px, mb.edge_threshold) == pytest.approx((m.short_px, m.long_px, m.edge_threshold),
+                                                                            abs=1e-3)
+    # measured at the raised threshold (2.5 x the scene's 48)
+    assert max(thresholds) == pytest.approx(2.5 * 48.0, rel=1e-4)
+
+
 def test_cast_shadow_and_square_outline_do_not_widen_a_cup():
     # the Big cup 8 x 9 cm at 0.30 m casts a soft shadow beside its base; its nearly square
     # outline gives its moments no orientation of their own

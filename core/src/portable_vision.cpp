@@ -767,10 +767,19 @@ void PortableVision::restrict_to_parts(int w, int h) noexcept {
 /// the target makes an L or a step), or it reaches the frame border while the face under the seed
 /// does not (texture cells joined up to the border).
 bool PortableVision::looks_merged(std::int32_t root, int w, int h) noexcept {
+  long area = 0;
+  bool border = false;
+  const double solidity = region_solidity(root, w, h, area, border);
+  if (solidity < 0.0) return false;
+  return detail::merged_region(border && seed_enclosed_, solidity, area, seed_area_, union_area_, foreign_area_);
+}
+
+double PortableVision::region_solidity(std::int32_t root, int w, int h, long& area, bool& border) noexcept {
   auto* sp = static_cast<detail::Span*>(parts_tmp_);
   for (int y = 0; y < h; ++y) sp[y] = detail::Span{1, 0};
   int y0 = h, y1 = -1;
-  bool border = false;
+  area = 0;
+  border = false;
   for (std::int32_t i = 0; i < n_runs_; ++i) {
     const Run& r = runs_[i];
     if (r.parent != root) continue;
@@ -779,14 +788,11 @@ bool PortableVision::looks_merged(std::int32_t root, int w, int h) noexcept {
     else { s.x0 = std::min(s.x0, r.x0); s.x1 = std::max(s.x1, r.x1); }
     y0 = std::min(y0, static_cast<int>(r.y));
     y1 = std::max(y1, static_cast<int>(r.y));
+    area += r.x1 - r.x0 + 1;
     if (r.x0 == 0 || r.x1 == w - 1 || r.y == 0 || r.y == h - 1) border = true;
   }
-  if (y1 < 0) return false;
-  long area = 0;
-  for (std::int32_t i = 0; i < n_runs_; ++i)
-    if (runs_[i].parent == root) area += runs_[i].x1 - runs_[i].x0 + 1;
-  const double solidity = detail::span_solidity(sp, y0, y1, static_cast<detail::HullPt*>(hull_pts_));
-  return detail::merged_region(border && seed_enclosed_, solidity, area, seed_area_, union_area_, foreign_area_);
+  if (y1 < 0) return -1.0;
+  return detail::span_solidity(sp, y0, y1, static_cast<detail::HullPt*>(hull_pts_));
 }
 
 bool PortableVision::label_foreground(int w, int h) noexcept {
@@ -1237,7 +1243,26 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
       if (m.found) attempt(f, spot, threshold, distance_m, m);  // keep the first result, the mask with it
       else target_root_ = -1;                                   // nothing, as the first time
     }
+    return m;
   }
+  // No face under the spot, and a region far from convex: the spot sits in edge band through and
+  // through -- a small lying cylinder (a pen, a glue stick) whose shading across its few pixels
+  // is as steep as an outline -- and the region under it is whatever the fill joined to it (the
+  // bottle behind the pen). Once more at kFacelessRetry times the threshold, where the shading
+  // falls below it and the outline does not; kept only when it gives the spot a face (else the
+  // first result, the mask with it). A convex region without a face is left alone: it is the
+  // target (a can at 160 x 120 whose spot covers its width).
+  long area = 0;
+  bool border = false;
+  if (!spot.found || !m.found || have_face_ || target_root_ < 0) return m;
+  const double solidity = region_solidity(target_root_, f.width, f.height, area, border);
+  if (!(solidity >= 0.0 && solidity < detail::kMergedSolidity)) return m;
+  Measurement m2 = m;
+  m2.found = false;
+  m2.reason = Reason::None;
+  attempt(f, spot, kFacelessRetry * threshold, distance_m, m2);
+  if (m2.found && have_face_ && !is_spot_only(spot, m2.long_px)) m = m2;
+  else attempt(f, spot, threshold, distance_m, m);
   return m;
 }
 

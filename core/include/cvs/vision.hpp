@@ -201,6 +201,7 @@ class PortableVision final : public VisionEngine {
   static constexpr int kMaxRegionStats = 384;
   static constexpr int kMaxParts = 256;  ///< candidate parts of the target (core/src/parts.hpp)
   static constexpr int kMaxRetries = 2;  ///< attempts at lower thresholds when the target was lost
+  static constexpr float kFacelessRetry = 2.5f;  ///< threshold factor of the attempt when the spot has no face
 
  private:
   // stages (portable/*.cpp)
@@ -209,6 +210,9 @@ class PortableVision final : public VisionEngine {
   bool label_background(const ImageView& f, const LaserSpot& spot, float sx, float sy) noexcept;  // non-edge regions reaching the border
   void reject_shadows(const ImageView& f, std::int32_t seed_root, std::int32_t keep) noexcept;
   bool looks_merged(std::int32_t root, int w, int h) noexcept;
+  /// Solidity of region `root` (its row spans, core/src/parts.hpp); its area and whether it
+  /// reaches the frame border.
+  double region_solidity(std::int32_t root, int w, int h, long& area, bool& border) noexcept;
   void attempt(const ImageView& f, const LaserSpot& spot, float threshold, float distance_m, Measurement& m) noexcept;
   float face_median_gradient(const ImageView& f, const LaserSpot& spot) noexcept;
   void restrict_to_parts(int w, int h) noexcept;

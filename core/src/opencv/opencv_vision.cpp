@@ -675,8 +675,35 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
       if (first.found) return attempt(threshold, m);
       have_target_ = false;
     }
+    return first;
   }
-  return first;
+  // the portable backend's attempt when the spot has no face and its region is far from convex
+  if (!spot.found || !first.found || have_face_ || !have_target_) return first;
+  {
+    std::vector<detail::Span> sp(static_cast<std::size_t>(h), detail::Span{1, 0});
+    int y0 = h, y1 = -1;
+    for (int y = 0; y < h; ++y) {
+      const std::uint8_t* row = target_.ptr<std::uint8_t>(y);
+      for (int x = 0; x < w; ++x) {
+        if (!row[x]) continue;
+        detail::Span& s = sp[static_cast<std::size_t>(y)];
+        if (detail::span_empty(s)) s = detail::Span{static_cast<std::int16_t>(x), static_cast<std::int16_t>(x)};
+        else s.x1 = static_cast<std::int16_t>(x);
+        y0 = std::min(y0, y);
+        y1 = std::max(y1, y);
+      }
+    }
+    if (y1 < 0) return first;
+    hull_pts_.resize(8u * static_cast<std::size_t>(h + 2));
+    const double solidity = detail::span_solidity(sp.data(), y0, y1, hull_pts_.data());
+    if (!(solidity < detail::kMergedSolidity)) return first;
+    Measurement m2 = first;
+    m2.found = false;
+    m2.reason = Reason::None;
+    m2 = attempt(PortableVision::kFacelessRetry * threshold, m2);
+    if (m2.found && have_face_ && !is_spot_only(spot, m2.long_px)) return m2;
+    return attempt(threshold, m);
+  }
 }
 
 bool OpenCvVision::target_mask(std::uint8_t* out, int width, int height, std::ptrdiff_t stride) const noexcept {
