@@ -81,6 +81,15 @@ inline bool merged_region(bool border_from_enclosed, double solidity, long area,
   return solidity < kMergedSolidity;
 }
 
+/// Whether a region of `area` px fills less than kSparseFill of its S x L box (`short_px` x
+/// `long_px`, the measured extents): an L, a T, a step -- more than one object -- rather than one
+/// object whose outline the spot's halo dents (a lying pen's region, band included, fills more than
+/// its box; a ball about pi / 4 of it).
+constexpr double kSparseFill = 0.7;
+inline bool sparse_in_box(long area, float short_px, float long_px) {
+  return static_cast<double>(area) < kSparseFill * static_cast<double>(short_px) * static_cast<double>(long_px);
+}
+
 /// Solidity of the union given as row spans over rows [y0, y1]: rows inside with no pixel (the
 /// edge band between two stacked parts) count as the union of their nearest non-empty rows.
 /// `pts` holds 4 (y1 - y0 + 2) points.

@@ -1256,7 +1256,7 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
   bool border = false;
   if (!spot.found || !m.found || have_face_ || target_root_ < 0) return m;
   const double solidity = region_solidity(target_root_, f.width, f.height, area, border);
-  if (!(solidity >= 0.0 && solidity < detail::kMergedSolidity)) return m;
+  if (!(solidity >= 0.0 && solidity < detail::kMergedSolidity) || !detail::sparse_in_box(m.area_px, m.short_px, m.long_px)) return m;
   Measurement m2 = m;
   m2.found = false;
   m2.reason = Reason::None;

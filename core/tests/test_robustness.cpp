@@ -368,6 +368,15 @@ TEST_CASE("parts: the budget goes to the parts nearest the face; texture cells b
   CHECK(grow(brick, 300, 8, 2).joined == 0);  // (crowded: the budget of 2 is exceeded)
 }
 
+TEST_CASE("sparse in its box: an L or a T of objects, not one object dented by the spot's halo") {
+  // a pen with its edge band, 12 x 140 px of region in a measured 8 x 140 box: fuller than the box
+  CHECK_FALSE(cvs::detail::sparse_in_box(12 * 140, 8.0f, 140.0f));
+  // a ball: pi / 4 of its box
+  CHECK_FALSE(cvs::detail::sparse_in_box(7854, 100.0f, 100.0f));
+  // a ball with a bottle behind it and a box beside it: 8000 px in a 100 x 150 box
+  CHECK(cvs::detail::sparse_in_box(8000, 100.0f, 150.0f));
+}
+
 TEST_CASE("parts: a neck centred above the body joins however narrow; a speck of noise does not") {
   std::vector<PartRun> runs;
   add_rect(runs, 1, 100, 179, 100, 249);  // a bottle's body, 80 px wide

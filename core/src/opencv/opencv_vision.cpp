@@ -696,7 +696,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     if (y1 < 0) return first;
     hull_pts_.resize(8u * static_cast<std::size_t>(h + 2));
     const double solidity = detail::span_solidity(sp.data(), y0, y1, hull_pts_.data());
-    if (!(solidity < detail::kMergedSolidity)) return first;
+    if (!(solidity < detail::kMergedSolidity) || !detail::sparse_in_box(first.area_px, first.short_px, first.long_px)) return first;
     Measurement m2 = first;
     m2.found = false;
     m2.reason = Reason::None;
