@@ -1168,7 +1168,7 @@ void PortableVision::measure_target(const ImageView& f, std::int32_t root, float
     return hi >= lo ? static_cast<float>(hi - lo + 1) : 0.0f;
   };
   pr.width_low = width_at(top_y + (85 * (bottom_y - top_y)) / 100);
-  pr.width_mid = width_at(top_y + (bottom_y - top_y) / 2);
+  pr.width_mid = middle_width(top_y, bottom_y, width_at);
   m.depth_factor = round_object_factor(cam_, cfg_, depth_m, m.short_m, m.angle_rad, truncated, pr);
   m.short_m *= m.depth_factor;
 }

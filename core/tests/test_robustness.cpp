@@ -368,6 +368,23 @@ TEST_CASE("parts: the budget goes to the parts nearest the face; texture cells b
   CHECK(grow(brick, 300, 8, 2).joined == 0);  // (crowded: the budget of 2 is exceeded)
 }
 
+TEST_CASE("middle width: a patch joined beside a cup's upper half does not widen its middle") {
+  // rows 200..380: a cup 126 px wide, with a patch of the wall joined beside rows 200..295
+  auto cup = [](int y) { return y < 200 || y > 380 ? 0.0f : (y <= 295 ? 146.0f : 126.0f); };
+  CHECK(cvs::middle_width(200, 380, cup) == 126.0f);
+  // a ball of radius 60 centred on row 300: its middle is still wider than its row at 85 %
+  auto ball = [](int y) {
+    const double d = (y - 300) / 60.0;
+    return d * d >= 1.0 ? 0.0f : static_cast<float>(120.0 * std::sqrt(1.0 - d * d));
+  };
+  const float mid = cvs::middle_width(240, 360, ball);
+  CHECK(mid > 110.0f);
+  CHECK(ball(240 + 85 * 120 / 100) < 0.85f * mid);
+  // a row with nothing (a gap) is no width
+  auto gap = [](int y) { return y == 260 ? 0.0f : 50.0f; };
+  CHECK(cvs::middle_width(200, 320, gap) == 50.0f);
+}
+
 TEST_CASE("sparse in its box: an L or a T of objects, not one object dented by the spot's halo") {
   // a pen with its edge band, 12 x 140 px of region in a measured 8 x 140 box: fuller than the box
   CHECK_FALSE(cvs::detail::sparse_in_box(12 * 140, 8.0f, 140.0f));

@@ -140,9 +140,24 @@ struct OutlineProbe {
   float bottom_left_y;    ///< lowest region row at centre_x - 0.7 half_width
   float bottom_right_y;   ///< lowest region row at centre_x + 0.7 half_width
   float width_low;        ///< region width at 85 % of its height (from the top)
-  float width_mid;        ///< region width at 50 % of its height
+  float width_mid;        ///< region width in its middle (middle_width)
   int top_y, bottom_y;    ///< the region's first and last rows
 };
+
+/// The region's width in its middle, for OutlineProbe::width_mid: the narrowest of its (non-empty)
+/// rows at 35, 50 and 65 % of its height, `width_at(y)` the width of row y (0: none). Texture or
+/// a neighbour joined to one side widens a row and never narrows it, so a cup with a patch of
+/// the wall beside its upper half still has straight sides (a ball's middle is wider than its
+/// lower rows at all three heights).
+template <class WidthAt>
+float middle_width(int top_y, int bottom_y, WidthAt&& width_at) {
+  float best = 0.0f;
+  for (int pct = 35; pct <= 65; pct += 15) {
+    const float wv = width_at(top_y + (pct * (bottom_y - top_y)) / 100);
+    if (wv > 0.0f && (best == 0.0f || wv < best)) best = wv;
+  }
+  return best;
+}
 
 /// The silhouette of a round object standing on the table (a bottle, a can, a cup) lies behind
 /// its front surface, which the ultrasound measures: a cylinder of diameter S at front distance D

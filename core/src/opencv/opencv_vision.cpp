@@ -639,7 +639,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     return hi >= lo ? static_cast<float>(hi - lo + 1) : 0.0f;
   };
   pr.width_low = width_at(pr.top_y + (85 * (pr.bottom_y - pr.top_y)) / 100);
-  pr.width_mid = width_at(pr.top_y + (pr.bottom_y - pr.top_y) / 2);
+  pr.width_mid = middle_width(pr.top_y, pr.bottom_y, width_at);
   m.depth_factor = round_object_factor(cam_, cfg_, depth_m, m.short_m, m.angle_rad, m.truncated, pr);
   m.short_m *= m.depth_factor;
   have_target_ = true;
