@@ -14,6 +14,9 @@
 // (it overhangs the union both ways, or the union with it is far from convex) and is large next
 // to the union is another object's face: the region holds more than the target even when its
 // outline is convex (a box standing flush beside a cup, a pen box lying against another).
+// On a textured ground (more candidate parts than the budget) the candidates are those nearest
+// the face, and a part that widens the union must span a tenth of the side it joins, so that the
+// texture's cells do not creep in one by one.
 #pragma once
 #include <cstdint>
 
