@@ -1245,18 +1245,21 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
     }
     return m;
   }
-  // No face under the spot, and a region far from convex: the spot sits in edge band through and
-  // through -- a small lying cylinder (a pen, a glue stick) whose shading across its few pixels
-  // is as steep as an outline -- and the region under it is whatever the fill joined to it (the
-  // bottle behind the pen). Once more at kFacelessRetry times the threshold, where the shading
-  // falls below it and the outline does not; kept only when it gives the spot a face (else the
-  // first result, the mask with it). A convex region without a face is left alone: it is the
-  // target (a can at 160 x 120 whose spot covers its width).
+  // No face under the spot, and a region far from convex and sparse in its S x L box: the spot
+  // sits in edge band through and through -- a ball, a small lying cylinder, whose shading across
+  // its few pixels is as steep as an outline -- and the region under it is whatever the fill
+  // joined to it (the bottle behind it). Once more at kFacelessRetry times the threshold, where
+  // the shading falls below it and the outline does not; kept only when it gives the spot a face
+  // (else the first result, the mask with it). A region that fills its box is left alone: it is
+  // the target (a can at 160 x 120 whose spot covers its width; a pen alone, its outline dented
+  // by the spot's halo).
+  if (!spot.found || !m.found || have_face_ || target_root_ < 0) return m;
   long area = 0;
   bool border = false;
-  if (!spot.found || !m.found || have_face_ || target_root_ < 0) return m;
   const double solidity = region_solidity(target_root_, f.width, f.height, area, border);
-  if (!(solidity >= 0.0 && solidity < detail::kMergedSolidity) || !detail::sparse_in_box(m.area_px, m.short_px, m.long_px)) return m;
+  if (!(solidity >= 0.0 && solidity < detail::kMergedSolidity) ||
+      !detail::sparse_in_box(m.area_px, m.short_px, m.long_px))
+    return m;
   Measurement m2 = m;
   m2.found = false;
   m2.reason = Reason::None;

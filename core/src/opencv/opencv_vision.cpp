@@ -45,6 +45,29 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 cv::Mat rect_kernel(int r) { return cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r + 1, 2 * r + 1)); }
+
+/// Solidity of the pixels where `in(x, y)` holds (their row spans, the portable backend's
+/// region_solidity), -1 when there are none; `border`: whether they reach the frame border.
+template <class In>
+double spans_solidity(int w, int h, In&& in, std::vector<detail::HullPt>& pts, bool& border) {
+  std::vector<detail::Span> sp(static_cast<std::size_t>(h), detail::Span{1, 0});
+  int y0 = h, y1 = -1;
+  border = false;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      if (!in(x, y)) continue;
+      detail::Span& s = sp[static_cast<std::size_t>(y)];
+      if (detail::span_empty(s)) s = detail::Span{static_cast<std::int16_t>(x), static_cast<std::int16_t>(x)};
+      else s.x1 = static_cast<std::int16_t>(x);
+      y0 = std::min(y0, y);
+      y1 = std::max(y1, y);
+      if (x == 0 || x == w - 1 || y == 0 || y == h - 1) border = true;
+    }
+  }
+  if (y1 < 0) return -1.0;
+  pts.resize(8u * static_cast<std::size_t>(h + 2));
+  return detail::span_solidity(sp.data(), y0, y1, pts.data());
+}
 }  // namespace
 
 Measurement OpenCvVision::measure(const ImageView& f, float distance_m, const AimPoint* aim) noexcept {
@@ -314,26 +337,14 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   int label = pick();
   if (label > 0 && grouped_) {
     // merged with another object or with texture (the portable backend's looks_merged)?
-    std::vector<detail::Span> sp(static_cast<std::size_t>(h), detail::Span{1, 0});
-    int y0 = h, y1 = -1;
     bool border = false;
-    for (int y = 0; y < h; ++y) {
-      const int* lr = labels_.ptr<int>(y);
-      for (int x = 0; x < w; ++x) {
-        if (lr[x] != label) continue;
-        detail::Span& s = sp[static_cast<std::size_t>(y)];
-        if (detail::span_empty(s)) s = detail::Span{static_cast<std::int16_t>(x), static_cast<std::int16_t>(x)};
-        else s.x1 = static_cast<std::int16_t>(x);
-        y0 = std::min(y0, y);
-        y1 = std::max(y1, y);
-        if (x == 0 || x == w - 1 || y == 0 || y == h - 1) border = true;
-      }
-    }
+    const double solidity =
+        spans_solidity(w, h, [&](int x, int y) { return labels_.at<int>(y, x) == label; }, hull_pts_, border);
     bool merged = false;
-    if (y1 >= 0) {
+    if (solidity >= 0.0) {
       const long area = stats_.at<int>(label, cv::CC_STAT_AREA);
-      merged = detail::merged_region(border && seed_enclosed_, detail::span_solidity(sp.data(), y0, y1, hull_pts_.data()),
-                                     area, seed_area_, parts_.union_area, parts_.foreign_area);
+      merged = detail::merged_region(border && seed_enclosed_, solidity, area, seed_area_, parts_.union_area,
+                                     parts_.foreign_area);
     }
     if (merged) {
       for (int y = 0; y < h; ++y) {
@@ -678,32 +689,20 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     return first;
   }
   // the portable backend's attempt when the spot has no face and its region is far from convex
+  // and sparse in its S x L box
   if (!spot.found || !first.found || have_face_ || !have_target_) return first;
-  {
-    std::vector<detail::Span> sp(static_cast<std::size_t>(h), detail::Span{1, 0});
-    int y0 = h, y1 = -1;
-    for (int y = 0; y < h; ++y) {
-      const std::uint8_t* row = target_.ptr<std::uint8_t>(y);
-      for (int x = 0; x < w; ++x) {
-        if (!row[x]) continue;
-        detail::Span& s = sp[static_cast<std::size_t>(y)];
-        if (detail::span_empty(s)) s = detail::Span{static_cast<std::int16_t>(x), static_cast<std::int16_t>(x)};
-        else s.x1 = static_cast<std::int16_t>(x);
-        y0 = std::min(y0, y);
-        y1 = std::max(y1, y);
-      }
-    }
-    if (y1 < 0) return first;
-    hull_pts_.resize(8u * static_cast<std::size_t>(h + 2));
-    const double solidity = detail::span_solidity(sp.data(), y0, y1, hull_pts_.data());
-    if (!(solidity < detail::kMergedSolidity) || !detail::sparse_in_box(first.area_px, first.short_px, first.long_px)) return first;
-    Measurement m2 = first;
-    m2.found = false;
-    m2.reason = Reason::None;
-    m2 = attempt(PortableVision::kFacelessRetry * threshold, m2);
-    if (m2.found && have_face_ && !is_spot_only(spot, m2.long_px)) return m2;
-    return attempt(threshold, m);
-  }
+  bool border = false;
+  const double solidity =
+      spans_solidity(w, h, [&](int x, int y) { return target_.at<std::uint8_t>(y, x) != 0; }, hull_pts_, border);
+  if (!(solidity >= 0.0 && solidity < detail::kMergedSolidity) ||
+      !detail::sparse_in_box(first.area_px, first.short_px, first.long_px))
+    return first;
+  Measurement m2 = first;
+  m2.found = false;
+  m2.reason = Reason::None;
+  m2 = attempt(PortableVision::kFacelessRetry * threshold, m2);
+  if (m2.found && have_face_ && !is_spot_only(spot, m2.long_px)) return m2;
+  return attempt(threshold, m);
 }
 
 bool OpenCvVision::target_mask(std::uint8_t* out, int width, int height, std::ptrdiff_t stride) const noexcept {
