@@ -285,9 +285,9 @@ def evaluate_trial(trial: Trial, backend: str, seed: int, k: int, offset_m: floa
     true depth of the ideal mode."""
     v = _vision(backend, ranger)
     keep = [i for i, f in enumerate(trial.frames) if f.distance_m is not None]
+    readings = [(trial.frames[i].distance_m - offset_m) / scale for i in keep]
     if keep:
-        dec = v.estimate([trial.frames[i].image for i in keep],
-                         [max(0.031, (trial.frames[i].distance_m - offset_m) / scale) for i in keep])
+        dec = v.estimate([trial.frames[i].image for i in keep], [max(0.031, r) for r in readings])
         pred = None if dec.grasp is None else str(dec.grasp)
         s, l_, nv = float(dec.short_m), float(dec.long_m), int(dec.n_valid)
         reasons = Counter("found" if m.found else str(m.reason) for m in dec.measurements)
@@ -297,7 +297,6 @@ def evaluate_trial(trial: Trial, backend: str, seed: int, k: int, offset_m: floa
         reasons, seeds = Counter(), Counter()
     reasons["no_echo"] += len(trial.frames) - len(keep)
     tr = [f.truth for f in trial.frames]
-    readings = [(f.distance_m - offset_m) / scale for f in trial.frames if f.distance_m is not None]
     return TrialResult(
         object=trial.spec.name, truth=trial.spec.grasp, condition=trial.condition,
         distance_m=trial.nominal_distance_m, trial=k, seed=seed, pred=pred, short_m=s, long_m=l_, n_valid=nv,
