@@ -23,6 +23,7 @@
 #include "parts.hpp"
 #include "slices.hpp"
 #include "shadows.hpp"
+#include "thin.hpp"
 
 #if defined(__SSE2__) && !defined(CVS_NO_SIMD)
 #include <emmintrin.h>
@@ -305,6 +306,13 @@ inline void clear_bits(std::uint64_t* row, int x0, int x1) {  // inclusive range
   row[w0] &= ~m0;
   for (int w = w0 + 1; w < w1; ++w) row[w] = 0;
   row[w1] &= ~m1;
+}
+
+/// Mask of the bits of word `wi` within the pixel range [x0, x1] (inclusive).
+inline std::uint64_t range_mask(int wi, int x0, int x1) {
+  const int a = std::max(x0, wi << 6) - (wi << 6), b = std::min(x1, (wi << 6) + 63) - (wi << 6);
+  const std::uint64_t hi = b == 63 ? kOnes : ((std::uint64_t{1} << (b + 1)) - 1);
+  return hi & (kOnes << a);
 }
 
 /// First and last clear bit of `row` in [x0, x1]; false when all set.
@@ -795,6 +803,56 @@ double PortableVision::region_solidity(std::int32_t root, int w, int h, long& ar
   return detail::span_solidity(sp, y0, y1, static_cast<detail::HullPt*>(hull_pts_));
 }
 
+bool PortableVision::split_thin_part(std::int32_t root, int w, int h, float sx, float sy, double& chord) noexcept {
+  const int words = cur_words_;
+  const std::size_t n = static_cast<std::size_t>(words) * h;
+  const std::uint64_t lm = last_word_mask(w);
+  // the region into work_a_
+  std::memset(work_a_, 0, n * sizeof(std::uint64_t));
+  for (std::int32_t i = 0; i < n_runs_; ++i) {
+    const Run& r = runs_[i];
+    if (r.parent != root) continue;
+    std::uint64_t* row = work_a_ + static_cast<std::size_t>(r.y) * words;
+    for (int wi = r.x0 >> 6; wi <= (r.x1 >> 6); ++wi) row[wi] |= range_mask(wi, r.x0, r.x1);
+  }
+  chord = detail::chord_thickness(sx, sy, [&](int x, int y) {
+    return x >= 0 && x < w && y >= 0 && y < h &&
+           ((work_a_[static_cast<std::size_t>(y) * words + (x >> 6)] >> (x & 63)) & 1u) != 0;
+  });
+  if (!(chord > 0.0)) return false;
+  // its thick core (opened, grown by the junction) in work_a_
+  const int r = detail::thin_part_radius(chord);
+  morph<false>(work_a_, work_b_, words, h, r, lm);
+  morph<true>(work_a_, work_b_, words, h, r, lm);
+  morph<true>(work_a_, work_b_, words, h, detail::kThinJunctionPx, lm);
+  // the region without its core into work_b_, the core within the region kept in work_a_
+  std::memset(work_b_, 0, n * sizeof(std::uint64_t));
+  auto* keep = reinterpret_cast<std::uint64_t*>(grad_);  // one row
+  bool core = false;
+  for (int y = 0; y < h; ++y) {
+    std::uint64_t* ya = work_a_ + static_cast<std::size_t>(y) * words;
+    std::uint64_t* zb = work_b_ + static_cast<std::size_t>(y) * words;
+    for (int wi = 0; wi < words; ++wi) keep[wi] = 0;
+    for (std::int32_t i = row_start_[y]; i < row_start_[y + 1]; ++i) {
+      const Run& rr = runs_[i];
+      if (rr.parent != root) continue;
+      for (int wi = rr.x0 >> 6; wi <= (rr.x1 >> 6); ++wi) {
+        const std::uint64_t mk = range_mask(wi, rr.x0, rr.x1);
+        zb[wi] |= mk & ~ya[wi];
+        keep[wi] |= mk & ya[wi];
+      }
+    }
+    for (int wi = 0; wi < words; ++wi) { ya[wi] = keep[wi]; core = core || keep[wi] != 0; }
+  }
+  std::swap(work_a_, work_b_);  // work_a_: the region without its core; work_b_: the core
+  return core;
+}
+
+void PortableVision::unsplit_thin_part(int h) noexcept {
+  const std::size_t n = static_cast<std::size_t>(cur_words_) * h;
+  for (std::size_t i = 0; i < n; ++i) work_a_[i] |= work_b_[i];
+}
+
 bool PortableVision::label_foreground(int w, int h) noexcept {
   return extract_and_link(work_a_, cur_words_, w, h, /*invert=*/false, /*diag=*/true, runs_, row_start_, max_runs_,
                           n_runs_);
@@ -1222,11 +1280,11 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
   // parts stage then keeps the texture out.
   if (spot.found && (!m.found ? (m.reason == Reason::NoRegion || m.reason == Reason::RegionTooSmall)
                               : is_spot_only(spot, m.long_px))) {
-    const float med = cfg_.edge_noise_factor > 0.0f ? face_median_gradient(f, spot) : -1.0f;
+    const float face = cfg_.edge_noise_factor > 0.0f ? face_gradient(f, spot) : -1.0f;
     float t_prev = threshold;
     bool retried = false, better = false;
     for (int k = 0; k < kMaxRetries && !better; ++k) {
-      const float t2 = retry_threshold(cfg_, t_prev, med);
+      const float t2 = retry_threshold(cfg_, t_prev, face);
       if (!(t2 > 0.0f)) break;
       retried = true;
       Measurement m2 = m;
@@ -1269,15 +1327,15 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
   return m;
 }
 
-float PortableVision::face_median_gradient(const ImageView& f, const LaserSpot& spot) noexcept {
+float PortableVision::face_gradient(const ImageView& f, const LaserSpot& spot) noexcept {
   const int cap = (max_w_ / kSampleColStep + 1) * (max_h_ / kSampleRowStep + 1);
   int n = 0;
   for_each_local_sample(spot, f.width, f.height, [&](int x, int y) {
     if (n < cap) hist_[n++] = static_cast<std::uint32_t>(detail::grad2_at(f, x, y));
   });
   if (n < 16) return -1.0f;
-  std::nth_element(hist_, hist_ + n / 2, hist_ + n);
-  return std::sqrt(static_cast<float>(hist_[n / 2]));
+  std::nth_element(hist_, hist_ + n / 4, hist_ + n);
+  return std::sqrt(static_cast<float>(hist_[n / 4]));
 }
 
 void PortableVision::attempt(const ImageView& f, const LaserSpot& spot, float threshold, float distance_m,
@@ -1315,6 +1373,33 @@ void PortableVision::attempt(const ImageView& f, const LaserSpot& spot, float th
   stage_mark(6);
   measure_target(f, root, distance_m, m);
   stage_mark(7);
+  if (m.found && spot.found && !have_face_ && cfg_.part_grouping) {
+    // a faceless spot on a region far from convex: the thin part under the spot (core/src/thin.hpp)
+    long area = 0;
+    bool border = false;
+    const double solidity = region_solidity(root, f.width, f.height, area, border);
+    double chord = 0.0;
+    if (solidity >= 0.0 && solidity < detail::kMergedSolidity &&
+        split_thin_part(root, f.width, f.height, m.seed_x, m.seed_y, chord)) {
+      Measurement m2 = m;
+      m2.found = false;
+      m2.reason = Reason::None;
+      const bool was_grouped = grouped_;
+      grouped_ = false;  // the parts union holds the core
+      std::int32_t r2 = label_foreground(f.width, f.height) ? pick_target(f.width, f.height, m.seed_x, m.seed_y) : -1;
+      if (r2 >= 0) measure_target(f, r2, distance_m, m2);
+      if (r2 >= 0 && m2.found && detail::thin_part_accepted(chord, m2.short_px, m2.long_px, m.long_px)) {
+        m = m2;
+        root = r2;
+      } else {
+        grouped_ = was_grouped;
+        unsplit_thin_part(f.height);
+        root = label_foreground(f.width, f.height) ? pick_target(f.width, f.height, m.seed_x, m.seed_y) : -1;
+        if (root < 0) { m.found = false; m.reason = Reason::TooComplex; n_runs_ = 0; return; }
+        measure_target(f, root, distance_m, m);
+      }
+    }
+  }
   if (m.found) target_root_ = root;
 }
 

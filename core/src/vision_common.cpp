@@ -147,13 +147,14 @@ LaserSpot find_laser_spot(const ImageView& f, const VisionConfig& cfg, float aro
   // pass 2, full resolution around the peak: weighted centroid
   constexpr int kRadius = 12;
   double sx = 0.0, sy = 0.0, sw = 0.0;
-  int n = 0, n_red = 0;
+  int n = 0, n_red = 0, max_r = 0;
   for (int y = clampi(by - kRadius, 0, f.height - 1); y <= clampi(by + kRadius, 0, f.height - 1); ++y) {
     const int xa = clampi(bx - kRadius, 0, f.width - 1), xb = clampi(bx + kRadius, 0, f.width - 1);
     const std::uint8_t* p = f.pixel(xa, y);
     for (int x = xa; x <= xb; ++x, p += f.pixel_stride) {
       const int e = excess_at(p);
       if (e >= min_excess) ++n_red;
+      if (p[2 * cs] > max_r) max_r = p[2 * cs];
       if (e < thr) continue;
       const double wgt = static_cast<double>(e - thr + 1);
       sx += wgt * x;
@@ -163,6 +164,14 @@ LaserSpot find_laser_spot(const ImageView& f, const VisionConfig& cfg, float aro
     }
   }
   if (n == 0) return spot;
+  if (max_r < kSpotSaturated) {
+    // Nothing near the reddest cluster saturates: it is the surface of a red object (a cap, a
+    // label), not the spot, whose core saturates red on anything it falls on. The spot is then
+    // where it blooms white (on a white label its red excess is small); when no such blob is
+    // seen, the red cluster it is.
+    const LaserSpot blob = find_bright_blob(f, cfg, x0, x1, y0, y1);
+    if (blob.found) return blob;
+  }
   spot.found = true;
   spot.x = static_cast<float>(sx / sw);
   spot.y = static_cast<float>(sy / sw);
@@ -299,13 +308,13 @@ bool looks_like_shadow(const VisionConfig& cfg, const float region[3], const flo
   return true;
 }
 
-float retry_threshold(const VisionConfig& cfg, float threshold, float face_median) noexcept {
+float retry_threshold(const VisionConfig& cfg, float threshold, float face_gradient) noexcept {
   if (cfg.edge_noise_factor <= 0.0f) return 0.0f;  // a fixed threshold: no retry
   const float tmin = 0.5f * cfg.edge_threshold_min;
   float t = tmin;
-  if (face_median >= 0.0f) {
-    const float noise = cfg.edge_noise_factor * face_median;
-    const float floor = std::max(tmin, 2.0f * face_median);
+  if (face_gradient >= 0.0f) {
+    const float noise = cfg.edge_noise_factor * face_gradient;
+    const float floor = std::max(tmin, 2.0f * face_gradient);
     t = std::max(floor, std::min(noise, 0.7f * threshold));
   }
   return t <= 0.75f * threshold ? t : 0.0f;

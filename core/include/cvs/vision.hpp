@@ -105,14 +105,16 @@ int for_each_local_sample(const LaserSpot& spot, int w, int h, Fn&& fn) noexcept
 }
 
 /// The edge threshold of the retry when the first attempt lost the target (no region, or only the
-/// laser spot's halo), or 0 for no retry. `face_median` is the median gradient magnitude on the
-/// face around the spot (for_each_local_sample), negative when too few samples. The retry runs at
-/// edge_noise_factor times the face's median gradient, but at most at 0.7 of `threshold` (texture
-/// on the table can set a threshold whose noise multiple is near the face's own, and the weak side
-/// of the object's outline lies between the two) and never below twice the face's median
-/// gradient (below it, the face's noise breaks the face up) nor below half edge_threshold_min.
-/// A threshold above 0.75 of `threshold` is no retry at all.
-float retry_threshold(const VisionConfig& cfg, float threshold, float face_median) noexcept;
+/// laser spot's halo), or 0 for no retry. `face_gradient` is the gradient magnitude of the face
+/// around the spot: the lower quartile over for_each_local_sample (the ring reaches past a small
+/// object's sides into the ground, whose texture would set a median; a quartile is the face's
+/// own as long as a quarter of the ring lies on it), negative when too few samples. The retry
+/// runs at edge_noise_factor times it, but at most at 0.7 of `threshold` (texture on the table
+/// can set a threshold whose noise multiple is near the face's own, and the weak side of the
+/// object's outline lies between the two) and never below twice it (below, the face's noise
+/// breaks the face up) nor below half edge_threshold_min. A threshold above 0.75 of `threshold`
+/// is no retry at all.
+float retry_threshold(const VisionConfig& cfg, float threshold, float face_gradient) noexcept;
 
 /// The depth at which to size a target measured at `depth_m` whose lowest pixel row is
 /// `bottom_row` (VisionConfig::camera_height_m): the depth of its base on the table when depth_m
@@ -229,8 +231,12 @@ class PortableVision final : public VisionEngine {
   /// reaches the frame border.
   double region_solidity(std::int32_t root, int w, int h, long& area, bool& border) noexcept;
   void attempt(const ImageView& f, const LaserSpot& spot, float threshold, float distance_m, Measurement& m) noexcept;
-  float face_median_gradient(const ImageView& f, const LaserSpot& spot) noexcept;
+  float face_gradient(const ImageView& f, const LaserSpot& spot) noexcept;  // retry_threshold's face_gradient
   void restrict_to_parts(int w, int h) noexcept;
+  /// The region `root` without its thick core, into work_a_ for labelling (core/src/thin.hpp);
+  /// `chord` is its chord through the seed. False when it has no core (nothing to take out).
+  bool split_thin_part(std::int32_t root, int w, int h, float sx, float sy, double& chord) noexcept;
+  void unsplit_thin_part(int h) noexcept;  // work_a_: the whole region again
   bool label_foreground(int w, int h) noexcept;   // runs of the opened foreground
   std::int32_t pick_target(int w, int h, float sx, float sy) noexcept;
   void measure_target(const ImageView& f, std::int32_t root, float distance_m, Measurement& m) noexcept;

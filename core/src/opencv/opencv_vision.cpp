@@ -660,19 +660,19 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   // the portable backend's retry at the threshold of the face around the spot
   if (spot.found && (!first.found ? (first.reason == Reason::NoRegion || first.reason == Reason::RegionTooSmall)
                                   : is_spot_only(spot, first.long_px))) {
-    float face_median = -1.0f;
+    float face = -1.0f;
     if (cfg_.edge_noise_factor > 0.0f) {
       std::vector<float> samples;
       for_each_local_sample(spot, w, h, [&](int x, int y) { samples.push_back(mag2_.at<float>(y, x)); });
       if (samples.size() >= 16) {
-        std::nth_element(samples.begin(), samples.begin() + samples.size() / 2, samples.end());
-        face_median = std::sqrt(samples[samples.size() / 2]);
+        std::nth_element(samples.begin(), samples.begin() + samples.size() / 4, samples.end());
+        face = std::sqrt(samples[samples.size() / 4]);
       }
     }
     float t_prev = threshold;
     bool retried = false;
     for (int k = 0; k < PortableVision::kMaxRetries; ++k) {
-      const float t2 = retry_threshold(cfg_, t_prev, face_median);
+      const float t2 = retry_threshold(cfg_, t_prev, face);
       if (!(t2 > 0.0f)) break;
       retried = true;
       Measurement m2 = first;
