@@ -222,3 +222,56 @@ def test_the_base_on_the_table_overrules_an_echo_from_the_wall(backend):
         near = checked.measure(f.image, f.truth.distance_m * 1.1)
         assert not near.distance_from_image
         assert near.distance_m == pytest.approx(f.truth.distance_m * 1.1)
+
+
+# study seeds (cvs_embedded.sim.study.trial_seed(0, ...)) of the scenes below, rendered with the
+# SRF04 model as the study renders them and measured at the true distance
+def _study_frames(name: str, distance: float, condition: str, seed: int, n: int = 3):
+    return simulate_trial(sim.get_object(name), distance, condition, seed=seed, n_frames=n, ultrasound=SRF04())
+
+
+def test_a_pen_touching_a_bottle_is_split_from_it_by_thickness():
+    # a pen 1 x 13 cm at 0.50 m in clutter, its end against the base of a bottle standing behind
+    # it: its 11 px are edge band through and through under the spot (no face), and the fill joins
+    # it to the bottle. The thin part under the spot is taken apart from the thicker bottle.
+    trial = _study_frames("Pen", 0.50, "clutter", seed=3227196737)
+    a, b = cvs.Vision(CAM), cvs.Vision(CAM, backend="opencv")
+    joined = cvs.Vision(CAM, config={"vision": {"part_grouping": False}})
+    for f in trial.frames:
+        t = f.truth
+        m, mb, mj = (v.measure(f.image, t.distance_m) for v in (a, b, joined))
+        assert m.found and m.seed_source == "laser"
+        assert m.long_m == pytest.approx(t.silhouette_long_m, rel=0.08)
+        assert m.short_m < 0.0175  # lateral small, as the pen is
+        assert mb.long_px == pytest.approx(m.long_px, abs=1e-3)
+        assert mb.short_px == pytest.approx(m.short_px, abs=1e-3)
+        assert mj.long_m > 1.4 * t.silhouette_long_m  # without the split: the pen and the bottle
+
+
+@pytest.mark.parametrize("backend", ["portable", "opencv"])
+def test_the_spot_on_a_white_label_is_not_a_red_cap_beside_it(backend):
+    # a small bottle at 0.50 m in clutter, two markers with red caps lying before it: the spot on
+    # the bottle's white label blooms white (little red excess), the caps are redder but nowhere
+    # saturated, so the spot is the blooming blob
+    trial = _study_frames("Small bottle", 0.50, "clutter", seed=1296000848)
+    v = cvs.Vision(CAM, backend=backend)
+    for f in trial.frames:
+        m = v.measure(f.image, f.truth.distance_m)
+        assert m.seed_source == "laser"
+        assert np.hypot(m.seed_px[0] - f.truth.laser_px[0], m.seed_px[1] - f.truth.laser_px[1]) < 4.0
+
+
+@pytest.mark.parametrize("backend", ["portable", "opencv"])
+def test_a_small_bottle_before_a_high_contrast_texture_is_found(backend):
+    # a 3 x 7 cm bottle at 0.50 m before a brick-patterned wall on a check tablecloth: the wall's
+    # texture sets a threshold (about 470) over the bottle's own outline, and the ring of the
+    # face's gradient around the spot reaches past its sides into the bricks; its lower quartile
+    # is the bottle's face, and the retry there finds it
+    trial = _study_frames("Very small bottle", 0.50, "textured", seed=264772692, n=4)
+    v = cvs.Vision(CAM, backend=backend)
+    ms = [v.measure(f.image, f.truth.distance_m) for f in trial.frames]
+    assert all(m.found for m in ms)
+    sil_s = np.median([f.truth.silhouette_short_m for f in trial.frames])
+    assert np.median([m.short_m for m in ms]) == pytest.approx(sil_s, rel=0.15)
+    d = v.estimate([f.image for f in trial.frames], [f.truth.distance_m for f in trial.frames])
+    assert str(d.grasp) == "TS"

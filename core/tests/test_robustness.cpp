@@ -14,6 +14,7 @@
 #include "../src/axes_refine.hpp"
 #include "../src/parts.hpp"
 #include "../src/slices.hpp"
+#include "../src/thin.hpp"
 
 TEST_CASE("distance consensus: the nearest cluster shared by enough frames wins") {
   // a tennis ball at 0.55 m answered in two frames; the wall at 0.865 m in the other eight
@@ -432,4 +433,23 @@ TEST_CASE("base check: the row of the target's base overrules a distance far bey
   CHECK_FALSE(img);
   cfg.camera_height_m = -0.1f;
   CHECK(cfg.validate() != cvs::Status::Ok);
+}
+
+TEST_CASE("thin part: the shortest chord through the spot, the opening wider than it, an elongated piece") {
+  // a bar 12 px thick (rows 100..111) and 80 long (x 20..99), the spot at (50, 105)
+  auto bar = [](int x, int y) { return x >= 20 && x <= 99 && y >= 100 && y <= 111; };
+  CHECK(cvs::detail::chord_thickness(50.0f, 105.0f, bar) == doctest::Approx(12.0));
+  CHECK(cvs::detail::chord_thickness(10.0f, 105.0f, bar) == 0.0);  // not inside: no chord
+  // a diagonal band 10 px across (|x - y| <= 7): the 45-degree chord is along it, the
+  // horizontal and vertical ones are 15 px, the 135-degree one 7 pixels of sqrt 2 (|2k| <= 7)
+  auto diag = [](int x, int y) { return std::abs(x - y) <= 7 && x >= 0 && x < 200; };
+  CHECK(cvs::detail::chord_thickness(100.0f, 100.0f, diag) == doctest::Approx(7 * 1.41421356));
+  // the square of the opening is at least three pixels wider than the chord
+  for (double c : {4.0, 11.0, 12.0, 25.5}) CHECK(2 * cvs::detail::thin_part_radius(c) + 1 >= c + 3);
+  // a pen (12 x 80 from a region 140 long) is kept; a ball's disc (as long as thick) is not, nor
+  // a piece thicker than twice the chord, nor one as long as the region it came from
+  CHECK(cvs::detail::thin_part_accepted(12.0, 12.5, 80.0, 140.0));
+  CHECK_FALSE(cvs::detail::thin_part_accepted(30.0, 30.0, 31.0, 140.0));
+  CHECK_FALSE(cvs::detail::thin_part_accepted(12.0, 30.0, 80.0, 140.0));
+  CHECK_FALSE(cvs::detail::thin_part_accepted(12.0, 12.0, 140.0, 140.0));
 }

@@ -266,6 +266,113 @@ TEST_CASE("the spot on a red object: the compact saturated blob, not a highlight
   CHECK(m.seed_source == cvs::SeedSource::Centre);
 }
 
+TEST_CASE("the spot on a white label: a red cap beside it is redder but not the spot") {
+  Portable p;
+  cvs_test::Scene s;
+  s.obj[0] = s.obj[1] = s.obj[2] = 190;  // a light grey label
+  s.laser = false;
+  s.cx = 320; s.cy = 240; s.long_px = 160; s.short_px = 90; s.angle_rad = M_PI / 2;
+  auto img = cvs_test::render(s);
+  // a red cap 30 x 16 px beside the label (R 200, nowhere saturated; excess 160)
+  for (int y = 300; y < 316; ++y)
+    for (int x = 250; x < 280; ++x) {
+      std::uint8_t* q = &img[(static_cast<std::size_t>(y) * s.w + x) * 3];
+      q[0] = 40; q[1] = 40; q[2] = 200;
+    }
+  // the spot on the label: a core bloomed white, a halo whose G and B the label keeps high
+  // (excess 80: half the cap's)
+  const double sx = 322.4, sy = 231.7;
+  for (int y = 220; y <= 244; ++y)
+    for (int x = 310; x <= 334; ++x) {
+      const double r = std::hypot(x - sx, y - sy);
+      std::uint8_t* q = &img[(static_cast<std::size_t>(y) * s.w + x) * 3];
+      if (r <= 3.0) { q[0] = q[1] = q[2] = 255; }
+      else if (r <= 6.0) { q[0] = 170; q[1] = 175; q[2] = 255; }
+    }
+  const cvs::Measurement m = p.v.measure(packed(img, s.w, s.h), 0.3f, nullptr);
+  CHECK(m.seed_source == cvs::SeedSource::Laser);
+  CHECK(m.seed_x == doctest::Approx(sx).epsilon(0.01));
+  CHECK(m.seed_y == doctest::Approx(sy).epsilon(0.01));
+  // without the bloom (the cap alone is red in the window), the red cluster is still taken
+  cvs_test::Scene c = s;
+  auto cap_only = cvs_test::render(c);
+  for (int y = 300; y < 316; ++y)
+    for (int x = 250; x < 280; ++x) {
+      std::uint8_t* q = &cap_only[(static_cast<std::size_t>(y) * s.w + x) * 3];
+      q[0] = 40; q[1] = 40; q[2] = 200;
+    }
+  const cvs::Measurement mc = p.v.measure(packed(cap_only, s.w, s.h), 0.3f, nullptr);
+  CHECK(mc.seed_source == cvs::SeedSource::Laser);
+  CHECK(mc.seed_y > 299.0f);
+}
+
+namespace {
+/// A pen lying on the table against the base of a box standing behind it: the pen is 12 px thick
+/// and shaded top to bottom in steps of 15 grey levels per row (edge band through and through,
+/// as a small cylinder's shading is), the box flat; the spot on the pen.
+std::vector<std::uint8_t> pen_against_box(int w, int h, double spot_x, double spot_y) {
+  cvs_test::Scene s;
+  s.laser = false;
+  s.cx = 390; s.cy = 250; s.long_px = 140; s.short_px = 60; s.angle_rad = M_PI / 2;  // x 360..420, y 180..320
+  s.obj[0] = 160; s.obj[1] = 90; s.obj[2] = 60;
+  s.horizon = 0.55;
+  auto img = cvs_test::render(s);
+  for (int y = 300; y < 312; ++y)
+    for (int x = 200; x <= 361; ++x) {
+      const std::uint8_t v = static_cast<std::uint8_t>(40 + 15 * (y - 300));
+      std::uint8_t* q = &img[(static_cast<std::size_t>(y) * w + x) * 3];
+      q[0] = q[1] = q[2] = v;
+    }
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const double r2 = (x - spot_x) * (x - spot_x) + (y - spot_y) * (y - spot_y);
+      const double a = std::exp(-r2 / 8.0);
+      if (a < 1e-3) continue;
+      std::uint8_t* q = &img[(static_cast<std::size_t>(y) * w + x) * 3];
+      const double red[3] = {30, 40, 255};
+      for (int c = 0; c < 3; ++c) q[c] = static_cast<std::uint8_t>(std::lround(q[c] * (1 - a) + red[c] * a));
+    }
+  return img;
+}
+}  // namespace
+
+TEST_CASE("a faceless spot on a thin part of a region: the part, split from what is thicker") {
+  const int w = 640, h = 480;
+  const auto img = pen_against_box(w, h, 270.0, 305.5);
+  Portable p;
+  const cvs::Measurement m = p.v.measure(packed(img, w, h), 0.3f, nullptr);
+  REQUIRE(m.found);
+  CHECK(m.seed_source == cvs::SeedSource::Laser);
+  CHECK(m.long_px == doctest::Approx(160.0).epsilon(0.04));  // the pen, x 200 .. 361, less the junction
+  CHECK(m.short_px == doctest::Approx(12.0).epsilon(0.2));
+  // without the parts stage (and the split with it): the pen and the box
+  cvs::VisionConfig joined;
+  joined.part_grouping = false;
+  Portable q(w, h, joined);
+  const cvs::Measurement mj = q.v.measure(packed(img, w, h), 0.3f, nullptr);
+  REQUIRE(mj.found);
+  CHECK(mj.long_px > 200.0f);
+  // the spot on the box: it has a face there, the region is measured whole as before
+  const auto on_box = pen_against_box(w, h, 390.0, 230.0);
+  const cvs::Measurement mb = p.v.measure(packed(on_box, w, h), 0.3f, nullptr);
+  REQUIRE(mb.found);
+  CHECK(mb.long_px > 130.0f);
+#if defined(CVS_HAVE_OPENCV)
+  cvs::CameraModel cam{w, h, 554.3f, 554.3f, (w - 1) / 2.f, (h - 1) / 2.f};
+  std::unique_ptr<cvs::VisionEngine> cv(cvs::make_opencv_vision(cam, cvs::VisionConfig{}));
+  REQUIRE(cv);
+  const cvs::Measurement mo = cv->measure(packed(img, w, h), 0.3f, nullptr);
+  REQUIRE(mo.found);
+  CHECK(std::fabs(mo.long_px - m.long_px) < 1e-3);
+  CHECK(std::fabs(mo.short_px - m.short_px) < 1e-3);
+  std::vector<std::uint8_t> ma(static_cast<std::size_t>(w) * h), mk(static_cast<std::size_t>(w) * h);
+  REQUIRE(p.v.measure(packed(img, w, h), 0.3f, nullptr).found);  // (the last frame it measured was on_box)
+  REQUIRE(p.v.target_mask(ma.data(), w, h, w));
+  REQUIRE(cv->target_mask(mk.data(), w, h, w));
+  CHECK(std::memcmp(ma.data(), mk.data(), ma.size()) == 0);
+#endif
+}
+
 TEST_CASE("an object cut by the frame border is flagged truncated") {
   Portable p;
   cvs_test::Scene s;

@@ -14,6 +14,7 @@
 #include "../parts.hpp"
 #include "../slices.hpp"
 #include "../shadows.hpp"
+#include "../thin.hpp"
 
 namespace cvs {
 
@@ -358,6 +359,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     }
   }
   if (label == 0) { m.reason = Reason::NoRegion; return m; }
+  auto measure_label = [&](int label, Measurement m) -> Measurement {
   target_ = labels_ == label;
   const int area = stats_.at<int>(label, cv::CC_STAT_AREA);
   m.area_px = area;
@@ -655,6 +657,37 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   m.short_m *= m.depth_factor;
   have_target_ = true;
   return m;
+  };
+  const Measurement res = measure_label(label, m);
+  if (!(res.found && spot.found && !have_face_ && cfg_.part_grouping)) return res;
+  // a faceless spot on a region far from convex: the thin part under the spot (core/src/thin.hpp)
+  bool border = false;
+  const double solidity =
+      spans_solidity(w, h, [&](int x, int y) { return target_.at<std::uint8_t>(y, x) != 0; }, hull_pts_, border);
+  if (!(solidity >= 0.0 && solidity < detail::kMergedSolidity)) return res;
+  const cv::Mat region = (target_ != 0) / 255;
+  const double chord = detail::chord_thickness(m.seed_x, m.seed_y, [&](int x, int y) {
+    return x >= 0 && x < w && y >= 0 && y < h && region.at<std::uint8_t>(y, x) != 0;
+  });
+  if (!(chord > 0.0)) return res;
+  cv::Mat core;
+  cv::morphologyEx(region, core, cv::MORPH_OPEN, rect_kernel(detail::thin_part_radius(chord)));
+  cv::dilate(core, core, rect_kernel(detail::kThinJunctionPx));
+  if (cv::countNonZero(core & region) == 0) return res;
+  fg_ = region & (core == 0) / 255;
+  const bool was_grouped = grouped_;
+  grouped_ = false;  // the parts union holds the core
+  const int label2 = pick();
+  if (label2 > 0) {
+    Measurement m2 = m;
+    m2 = measure_label(label2, m2);
+    if (m2.found && detail::thin_part_accepted(chord, m2.short_px, m2.long_px, res.long_px)) return m2;
+  }
+  grouped_ = was_grouped;
+  fg_ = region.clone();
+  const int again = pick();
+  if (again == 0) { have_target_ = false; Measurement none = m; none.reason = Reason::TooComplex; return none; }
+  return measure_label(again, m);
   };
   const Measurement first = attempt(threshold, m);
   // the portable backend's retry at the threshold of the face around the spot
