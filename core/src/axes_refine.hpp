@@ -22,8 +22,12 @@ inline bool near_isotropic(double cxx, double cyy, double cxy) {
 /// 0.5 degree steps around the best).
 template <class ForEach>
 double min_area_direction(double theta0, double mx, double my, ForEach&& each) {
-  // the search grid from theta0 rounded to 1e-6 rad: both backends (whose moments agree to far
-  // better than that) search the very same angles
+  // The search grid from theta0 brought into [-45, 45) degrees (the rectangle is the same a
+  // quarter turn on; a square's moments leave theta0 to the eigen solver, which may answer 0 or
+  // 90 degrees) and rounded to 1e-6 rad: both backends (whose moments agree to far better than
+  // that) search the very same angles.
+  constexpr double kQuarter = 0.5 * 3.14159265358979323846;
+  theta0 -= kQuarter * std::floor(theta0 / kQuarter + 0.5);
   theta0 = std::nearbyint(theta0 * 1e6) * 1e-6;
   auto area = [&](double th, double& lu, double& lv) {
     const double ux = std::cos(th), uy = std::sin(th);

@@ -1023,8 +1023,10 @@ void PortableVision::measure_target(const ImageView& f, std::int32_t root, float
         if (pv >= vlo && pv < vhi) { mv0 = std::min(mv0, pv); mv1 = std::max(mv1, pv); }
       }
     }
-    if (mu1 >= mu0) { iu0 = mu0; iu1 = mu1; }
-    if (mv1 >= mv0) { iv0 = mv0; iv1 = mv1; }
+    // (no inner pixel within a range: no inner boundary to take the band from, as in the OpenCV
+    // backend -- the inner pixels outside it belong to the stubs the ranges leave out)
+    if (mu1 >= mu0 && mv1 >= mv0) { iu0 = mu0; iu1 = mu1; iv0 = mv0; iv1 = mv1; }
+    else inner = false;
     if (pass == 0) {
       // Second pass: the axes again from the moments of the region clipped to the robust
       // ranges, so that a blob joined at one end (a cast shadow at the base) does not tilt them.

@@ -453,3 +453,15 @@ TEST_CASE("thin part: the shortest chord through the spot, the opening wider tha
   CHECK_FALSE(cvs::detail::thin_part_accepted(12.0, 30.0, 80.0, 140.0));
   CHECK_FALSE(cvs::detail::thin_part_accepted(12.0, 12.0, 140.0, 140.0));
 }
+
+TEST_CASE("minimum-area direction: a square's answer does not depend on the quarter turn it starts from") {
+  // the row ends of a 60 x 60 square: its moments are isotropic, the eigen solver may give 0 or 90
+  auto each = [](auto&& fn) {
+    for (int y = 0; y < 60; ++y) { fn(0.0, static_cast<double>(y)); fn(59.0, static_cast<double>(y)); }
+  };
+  const double a = cvs::detail::min_area_direction(0.0, 29.5, 29.5, each);
+  const double b = cvs::detail::min_area_direction(1.5707963267948966, 29.5, 29.5, each);
+  const double c = cvs::detail::min_area_direction(-1.5707963267948966, 29.5, 29.5, each);
+  CHECK(a == doctest::Approx(b));
+  CHECK(a == doctest::Approx(c));
+}

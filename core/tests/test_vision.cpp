@@ -140,6 +140,29 @@ TEST_CASE("portable and opencv backends agree (each is the other's oracle)") {
     CHECK(std::memcmp(ma.data(), mb.data(), ma.size()) == 0);
   }
 }
+
+TEST_CASE("a square target: both backends orient it alike (its moments leave the angle open)") {
+  Portable p;
+  cvs::CameraModel cam{640, 480, 554.3f, 554.3f, 319.5f, 239.5f};
+  std::unique_ptr<cvs::VisionEngine> cv(cvs::make_opencv_vision(cam, cvs::VisionConfig{}));
+  REQUIRE(cv);
+  for (double side : {40.0, 60.0, 80.0}) {
+    cvs_test::Scene s;
+    s.long_px = s.short_px = side;
+    s.cx = 319.5; s.cy = 249.5; s.laser_x = 319.5; s.laser_y = 249.5;  // square on the pixel grid,
+    s.noise = 0.0;                                                       // spot at its centre: symmetric
+    const auto img = cvs_test::render(s);
+    const cvs::Measurement a = p.v.measure(packed(img, 640, 480), 0.35f, nullptr);
+    const cvs::Measurement b = cv->measure(packed(img, 640, 480), 0.35f, nullptr);
+    CAPTURE(side);
+    REQUIRE(a.found);
+    REQUIRE(b.found);
+    CHECK(a.angle_rad == doctest::Approx(b.angle_rad).epsilon(1e-4));
+    CHECK(std::fabs(a.long_px - b.long_px) < 1e-3);
+    CHECK(std::fabs(a.short_px - b.short_px) < 1e-3);
+    CHECK(a.short_px == doctest::Approx(side).epsilon(0.03));
+  }
+}
 #endif
 
 TEST_CASE("bad input gives a status or a reason, never a crash") {
