@@ -25,7 +25,8 @@ namespace cvs::detail {
 constexpr int kPartAdjacencyPx = 10;      ///< parts closer than this touch (an edge band between them)
 constexpr int kPartBandPx = 4;            ///< the target reaches this far past its parts (its edge band)
 constexpr double kMergedSolidity = 0.85;  ///< a target region less convex than this holds more than one object
-constexpr double kMinFaceFraction = 0.04; ///< a face under the laser smaller than this is no base to grow from
+constexpr double kMinFaceFraction = 0.04; ///< a face under the laser smaller than this is no base to grow from ...
+constexpr double kTextureRegionFraction = 0.25; ///< ... unless its region covers this much of the frame
 constexpr double kForeignSolidity = 0.85; ///< a touching part that left the union less convex than this ...
 constexpr double kForeignFraction = 0.25; ///< ... and has this fraction of the union's area is another object's
 constexpr int kMinPartExtentPct = 10;     ///< a part that widens the union spans this % of its side (not a texture cell)
@@ -73,14 +74,19 @@ inline void band_span(const Span* u, int h, int y, int b, int& x0, int& x1) {
 /// (`foreign_area` against `union_area`, from grow_parts), the parts being a target worth the
 /// name (a narrow label under the laser is no base alone, the box it belongs to is). (Counting the region's pixels
 /// outside the parts as well took in more clutter but broke round and lying objects whose
-/// shading splits them into parts further apart than kPartAdjacencyPx.)
+/// shading splits them into parts further apart than kPartAdjacencyPx.) A face too small to grow
+/// from is one all the same when its region covers more than kTextureRegionFraction of the frame
+/// (`frame_area` px): that region is the texture of a wall or a tablecloth the low threshold of a
+/// retry filled in, not an object whose narrow label the laser hit.
 inline bool merged_region(bool border_from_enclosed, double solidity, long area, long face_area, long union_area,
-                          long foreign_area) {
+                          long foreign_area, long frame_area) {
   if (border_from_enclosed) return true;
+
   if (static_cast<double>(union_area) >= kMinFaceFraction * static_cast<double>(area) &&
       static_cast<double>(foreign_area) >= kForeignFraction * static_cast<double>(union_area))
     return true;
-  if (static_cast<double>(face_area) < kMinFaceFraction * static_cast<double>(area)) return false;
+  if (static_cast<double>(face_area) < kMinFaceFraction * static_cast<double>(area))
+    return static_cast<double>(area) > kTextureRegionFraction * static_cast<double>(frame_area);
   return solidity < kMergedSolidity;
 }
 

@@ -779,7 +779,8 @@ bool PortableVision::looks_merged(std::int32_t root, int w, int h) noexcept {
   bool border = false;
   const double solidity = region_solidity(root, w, h, area, border);
   if (solidity < 0.0) return false;
-  return detail::merged_region(border && seed_enclosed_, solidity, area, seed_area_, union_area_, foreign_area_);
+  return detail::merged_region(border && seed_enclosed_, solidity, area, seed_area_, union_area_, foreign_area_,
+                               static_cast<long>(w) * h);
 }
 
 double PortableVision::region_solidity(std::int32_t root, int w, int h, long& area, bool& border) noexcept {
@@ -819,7 +820,7 @@ bool PortableVision::split_thin_part(std::int32_t root, int w, int h, float sx, 
     return x >= 0 && x < w && y >= 0 && y < h &&
            ((work_a_[static_cast<std::size_t>(y) * words + (x >> 6)] >> (x & 63)) & 1u) != 0;
   });
-  if (!(chord > 0.0)) return false;
+  if (!detail::thin_chord_ok(chord, w, h)) return false;
   // its thick core (opened, grown by the junction) in work_a_
   const int r = detail::thin_part_radius(chord);
   morph<false>(work_a_, work_b_, words, h, r, lm);

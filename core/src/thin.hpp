@@ -18,6 +18,14 @@ namespace detail {
 
 constexpr int kThinJunctionPx = 2;          ///< the thick core grows by this before it is taken out
 constexpr double kThinMinElongation = 3.0;  ///< the piece under the spot is this much longer than the chord
+constexpr double kThinMaxChordFraction = 0.125;  ///< a chord beyond this fraction of the frame is no thin part
+
+/// Whether a chord of `chord` px in a w x h frame is worth a split: inside the region, and no more
+/// than kThinMaxChordFraction of the frame's larger side (a pen at 0.30 m is a fifteenth of it;
+/// the opening's cost grows with the chord).
+inline bool thin_chord_ok(double chord, int w, int h) {
+  return chord > 0.0 && chord <= kThinMaxChordFraction * static_cast<double>(w > h ? w : h);
+}
 
 /// The shortest chord through (sx, sy) of the region `inside(x, y)` over the four directions 0,
 /// 45, 90 and 135 degrees [px, a diagonal step counting sqrt 2]; 0 when the point is not inside.

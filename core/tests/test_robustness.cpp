@@ -328,16 +328,20 @@ TEST_CASE("parts: a label band joins; another object's face beside the target is
   CHECK(g.foreign_area == 76 * 100);
   CHECK(g.union_area == 80 * 100 + 80 * 36);
   // the region is flagged as merged by that face alone, its outline convex or not
-  CHECK(cvs::detail::merged_region(false, 0.95, 30000, 8000, g.union_area, g.foreign_area));
-  CHECK_FALSE(cvs::detail::merged_region(false, 0.95, 30000, 8000, g.union_area, 0));
+  CHECK(cvs::detail::merged_region(false, 0.95, 30000, 8000, g.union_area, g.foreign_area, 640L * 480));
+  CHECK_FALSE(cvs::detail::merged_region(false, 0.95, 30000, 8000, g.union_area, 0, 640L * 480));
   // a small foreign piece (a speck beside the outline) is not another object
-  CHECK_FALSE(cvs::detail::merged_region(false, 0.95, 30000, 8000, g.union_area, 1500));
+  CHECK_FALSE(cvs::detail::merged_region(false, 0.95, 30000, 8000, g.union_area, 1500, 640L * 480));
   // a narrow face (a matchbox's label under the laser, 3 % of the region) is no base to grow
   // from alone, but the box its parts make up is: a tall can behind it is foreign
-  CHECK(cvs::detail::merged_region(false, 0.95, 30000, 900, 2400, 7600));
-  CHECK_FALSE(cvs::detail::merged_region(false, 0.95, 30000, 900, 900, 0));
+  CHECK(cvs::detail::merged_region(false, 0.95, 30000, 900, 2400, 7600, 640L * 480));
+  CHECK_FALSE(cvs::detail::merged_region(false, 0.95, 30000, 900, 900, 0, 640L * 480));
   // nor is anything next to a union too small to be the target
-  CHECK_FALSE(cvs::detail::merged_region(false, 0.95, 30000, 1000, 1000, 7600));
+  CHECK_FALSE(cvs::detail::merged_region(false, 0.95, 30000, 1000, 1000, 7600, 640L * 480));
+  // ... unless the region covers more than a quarter of the frame: a wall's texture filled in by
+  // a low threshold around a box whose face under the laser is a few hundred pixels
+  CHECK(cvs::detail::merged_region(false, 0.97, 196000, 750, 3700, 200, 640L * 480));
+  CHECK_FALSE(cvs::detail::merged_region(false, 0.97, 76000, 750, 3700, 200, 640L * 480));
 }
 
 TEST_CASE("parts: the budget goes to the parts nearest the face; texture cells beside it stay out") {
@@ -444,6 +448,12 @@ TEST_CASE("thin part: the shortest chord through the spot, the opening wider tha
   // horizontal and vertical ones are 15 px, the 135-degree one 7 pixels of sqrt 2 (|2k| <= 7)
   auto diag = [](int x, int y) { return std::abs(x - y) <= 7 && x >= 0 && x < 200; };
   CHECK(cvs::detail::chord_thickness(100.0f, 100.0f, diag) == doctest::Approx(7 * 1.41421356));
+  // a chord beyond an eighth of the frame is no thin part (80 px at 640 x 480, 20 at 160 x 120)
+  CHECK(cvs::detail::thin_chord_ok(12.0, 640, 480));
+  CHECK(cvs::detail::thin_chord_ok(80.0, 640, 480));
+  CHECK_FALSE(cvs::detail::thin_chord_ok(81.0, 640, 480));
+  CHECK_FALSE(cvs::detail::thin_chord_ok(24.0, 160, 120));
+  CHECK_FALSE(cvs::detail::thin_chord_ok(0.0, 640, 480));
   // the square of the opening is at least three pixels wider than the chord
   for (double c : {4.0, 11.0, 12.0, 25.5}) CHECK(2 * cvs::detail::thin_part_radius(c) + 1 >= c + 3);
   // a pen (12 x 80 from a region 140 long) is kept; a ball's disc (as long as thick) is not, nor

@@ -345,7 +345,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     if (solidity >= 0.0) {
       const long area = stats_.at<int>(label, cv::CC_STAT_AREA);
       merged = detail::merged_region(border && seed_enclosed_, solidity, area, seed_area_, parts_.union_area,
-                                     parts_.foreign_area);
+                                     parts_.foreign_area, static_cast<long>(w) * h);
     }
     if (merged) {
       for (int y = 0; y < h; ++y) {
@@ -669,7 +669,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   const double chord = detail::chord_thickness(m.seed_x, m.seed_y, [&](int x, int y) {
     return x >= 0 && x < w && y >= 0 && y < h && region.at<std::uint8_t>(y, x) != 0;
   });
-  if (!(chord > 0.0)) return res;
+  if (!detail::thin_chord_ok(chord, w, h)) return res;
   cv::Mat core;
   cv::morphologyEx(region, core, cv::MORPH_OPEN, rect_kernel(detail::thin_part_radius(chord)));
   cv::dilate(core, core, rect_kernel(detail::kThinJunctionPx));
