@@ -810,28 +810,40 @@ bool PortableVision::split_thin_part(std::int32_t root, int w, int h, float sx, 
   const std::uint64_t lm = last_word_mask(w);
   // the region into work_a_
   std::memset(work_a_, 0, n * sizeof(std::uint64_t));
+  int ry0 = h, ry1 = -1;
   for (std::int32_t i = 0; i < n_runs_; ++i) {
     const Run& r = runs_[i];
     if (r.parent != root) continue;
     std::uint64_t* row = work_a_ + static_cast<std::size_t>(r.y) * words;
     for (int wi = r.x0 >> 6; wi <= (r.x1 >> 6); ++wi) row[wi] |= range_mask(wi, r.x0, r.x1);
+    ry0 = std::min(ry0, static_cast<int>(r.y));
+    ry1 = std::max(ry1, static_cast<int>(r.y));
   }
   chord = detail::chord_thickness(sx, sy, [&](int x, int y) {
     return x >= 0 && x < w && y >= 0 && y < h &&
            ((work_a_[static_cast<std::size_t>(y) * words + (x >> 6)] >> (x & 63)) & 1u) != 0;
   });
   if (!detail::thin_chord_ok(chord, w, h)) return false;
-  // its thick core (opened, grown by the junction) in work_a_
+  // Its thick core (opened, grown by the junction) in work_a_, over the region's rows and a
+  // margin the operations cannot reach past: the same bits as over the whole frame, whose other
+  // rows are empty (at a frame border the margin stops there, as the frame's operations do).
   const int r = detail::thin_part_radius(chord);
-  morph<false>(work_a_, work_b_, words, h, r, lm);
-  morph<true>(work_a_, work_b_, words, h, r, lm);
-  morph<true>(work_a_, work_b_, words, h, detail::kThinJunctionPx, lm);
+  const int margin = r + detail::kThinJunctionPx + 1;
+  const int ya = std::max(0, ry0 - margin), yb = std::min(h - 1, ry1 + margin);
+  std::uint64_t* band = work_a_ + static_cast<std::size_t>(ya) * words;
+  const int band_h = yb - ya + 1;
+  morph<false>(band, work_b_, words, band_h, r, lm);
+  bool any = false;  // nothing survives the erosion: no core (a pen alone), no split
+  for (std::size_t i = 0; i < static_cast<std::size_t>(words) * band_h && !any; ++i) any = band[i] != 0;
+  if (!any) return false;
+  morph<true>(band, work_b_, words, band_h, r, lm);
+  morph<true>(band, work_b_, words, band_h, detail::kThinJunctionPx, lm);
   // the region without its core into work_b_, the core within the region kept in work_a_
   std::memset(work_b_, 0, n * sizeof(std::uint64_t));
   auto* keep = reinterpret_cast<std::uint64_t*>(grad_);  // one row
   bool core = false;
-  for (int y = 0; y < h; ++y) {
-    std::uint64_t* ya = work_a_ + static_cast<std::size_t>(y) * words;
+  for (int y = ya; y <= yb; ++y) {
+    std::uint64_t* yr = work_a_ + static_cast<std::size_t>(y) * words;
     std::uint64_t* zb = work_b_ + static_cast<std::size_t>(y) * words;
     for (int wi = 0; wi < words; ++wi) keep[wi] = 0;
     for (std::int32_t i = row_start_[y]; i < row_start_[y + 1]; ++i) {
@@ -839,11 +851,11 @@ bool PortableVision::split_thin_part(std::int32_t root, int w, int h, float sx, 
       if (rr.parent != root) continue;
       for (int wi = rr.x0 >> 6; wi <= (rr.x1 >> 6); ++wi) {
         const std::uint64_t mk = range_mask(wi, rr.x0, rr.x1);
-        zb[wi] |= mk & ~ya[wi];
-        keep[wi] |= mk & ya[wi];
+        zb[wi] |= mk & ~yr[wi];
+        keep[wi] |= mk & yr[wi];
       }
     }
-    for (int wi = 0; wi < words; ++wi) { ya[wi] = keep[wi]; core = core || keep[wi] != 0; }
+    for (int wi = 0; wi < words; ++wi) { yr[wi] = keep[wi]; core = core || keep[wi] != 0; }
   }
   std::swap(work_a_, work_b_);  // work_a_: the region without its core; work_b_: the core
   return core;
