@@ -81,7 +81,6 @@ inline void band_span(const Span* u, int h, int y, int b, int& x0, int& x1) {
 inline bool merged_region(bool border_from_enclosed, double solidity, long area, long face_area, long union_area,
                           long foreign_area, long frame_area) {
   if (border_from_enclosed) return true;
-
   if (static_cast<double>(union_area) >= kMinFaceFraction * static_cast<double>(area) &&
       static_cast<double>(foreign_area) >= kForeignFraction * static_cast<double>(union_area))
     return true;

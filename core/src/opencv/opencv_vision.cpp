@@ -679,8 +679,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   grouped_ = false;  // the parts union holds the core
   const int label2 = pick();
   if (label2 > 0) {
-    Measurement m2 = m;
-    m2 = measure_label(label2, m2);
+    const Measurement m2 = measure_label(label2, m);
     if (m2.found && detail::thin_part_accepted(chord, m2.short_px, m2.long_px, res.long_px)) return m2;
   }
   grouped_ = was_grouped;
