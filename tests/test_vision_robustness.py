@@ -275,3 +275,17 @@ def test_a_small_bottle_before_a_high_contrast_texture_is_found(backend):
     assert np.median([m.short_m for m in ms]) == pytest.approx(sil_s, rel=0.15)
     d = v.estimate([f.image for f in trial.frames], [f.truth.distance_m for f in trial.frames])
     assert str(d.grasp) == "TS"
+
+
+@pytest.mark.parametrize("backend", ["portable", "opencv"])
+def test_the_spot_on_a_white_marker_beside_its_glossy_red_cap_is_found(backend):
+    # a white marker with a red cap lying on a wooden table at 0.30 m: the spot at the marker's
+    # lower edge is no brighter than the marker's lit top (no bright blob), the wood is red enough
+    # to flood the red test, and the glossy cap saturates red in a glint along its edge; the spot
+    # is the one isolated cluster whose red saturates while green and blue do not
+    trial = _study_frames("Marker", 0.30, "textured", seed=1951994812)
+    v = cvs.Vision(CAM, backend=backend)
+    for f in trial.frames:
+        m = v.measure(f.image, f.truth.distance_m)
+        assert m.seed_source == "laser"
+        assert np.hypot(m.seed_px[0] - f.truth.laser_px[0], m.seed_px[1] - f.truth.laser_px[1]) < 4.0

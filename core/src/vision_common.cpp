@@ -101,13 +101,66 @@ LaserSpot find_bright_blob(const ImageView& f, const VisionConfig& cfg, int x0, 
   spot.pixels = n;
   return spot;
 }
+
+/// The spot as an isolated compact cluster of pixels whose red saturates while green and blue do
+/// not (R >= kSpotSaturated, R - max(G, B) >= kSpotSatExcess): the rim of a red laser's spot, on a
+/// white marker or label as on anything else. Of the window's such pixels on every other row and
+/// column (`cand`, `n_cand` of them, from the first pass of find_laser_spot; `overflow`: more than
+/// it holds, a red surface saturating over an area), the one with the most others within
+/// kSpotSatRadiusPx is the spot's when the ring out to twice that radius holds at most a quarter
+/// as many (a glint along a red cap's edge is a line: its ring holds as many as its disc); the
+/// centre is the centroid of the full-resolution pixels within the radius.
+constexpr int kSpotSatExcess = 20;
+constexpr int kSpotSatRadiusPx = 12;
+constexpr int kSpotSatMax = 256;
+struct SatPt {
+  std::int16_t x, y;
+};
+LaserSpot find_saturated_cluster(const ImageView& f, const SatPt* cand, int n_cand, bool overflow) noexcept {
+  LaserSpot spot{false, 0.0f, 0.0f, 0};
+  if (overflow || n_cand < 1) return spot;
+  constexpr int r1 = kSpotSatRadiusPx * kSpotSatRadiusPx, r2 = 4 * r1;
+  int best = -1, bi = -1;
+  for (int i = 0; i < n_cand; ++i) {
+    int disc = 0, ring = 0;
+    for (int j = 0; j < n_cand; ++j) {
+      const int dx = cand[j].x - cand[i].x, dy = cand[j].y - cand[i].y, d2 = dx * dx + dy * dy;
+      if (d2 <= r1) ++disc;
+      else if (d2 <= r2) ++ring;
+    }
+    if (4 * ring <= disc && disc > best) { best = disc; bi = i; }
+  }
+  if (bi < 0) return spot;
+  const std::ptrdiff_t cs = f.channel_stride;
+  const int mx = cand[bi].x, my = cand[bi].y;
+  double sx = 0.0, sy = 0.0;
+  int n = 0;
+  for (int y = std::max(0, my - kSpotSatRadiusPx); y <= std::min(f.height - 1, my + kSpotSatRadiusPx); ++y)
+    for (int x = std::max(0, mx - kSpotSatRadiusPx); x <= std::min(f.width - 1, mx + kSpotSatRadiusPx); ++x) {
+      if ((x - mx) * (x - mx) + (y - my) * (y - my) > r1) continue;
+      const std::uint8_t* p = f.pixel(x, y);
+      const int r = p[2 * cs];
+      if (r < kSpotSaturated || r - std::max<int>(p[0], p[cs]) < kSpotSatExcess) continue;
+      sx += x;
+      sy += y;
+      ++n;
+    }
+  if (n < kSpotMinRed) return spot;
+  spot.found = true;
+  spot.x = static_cast<float>(sx / n);
+  spot.y = static_cast<float>(sy / n);
+  spot.pixels = n;
+  return spot;
+}
 }  // namespace
 
 LaserSpot find_laser_spot(const ImageView& f, const VisionConfig& cfg, float around_x, float around_y) noexcept {
   // The spot is the reddest thing in the window: a small cluster whose excess R - max(G, B) is
   // near the window's maximum. A red object (a can, a red-and-white tablecloth) raises the excess
   // over a large area instead, or outdoes the spot's: then the spot is the brightest compact blob
-  // with its red saturated (find_bright_blob), and when there is none it is not found (the seed
+  // with its red saturated (find_bright_blob), else the isolated cluster whose red alone saturates
+  // (find_saturated_cluster: the spot on a white surface beside a glossy red cap, on a wooden
+  // table whose red passes the red test), and when there is neither it is not found (the seed
   // falls back).
   LaserSpot spot{false, 0.0f, 0.0f, 0};
   if (!cfg.laser_enabled) return spot;
@@ -125,25 +178,38 @@ LaserSpot find_laser_spot(const ImageView& f, const VisionConfig& cfg, float aro
     const int b = p[0], g = p[cs], r = p[2 * cs];
     return r >= min_red ? r - (g > b ? g : b) : -1;
   };
-  // pass 1, every other pixel of every other row: histogram of the excess and its maximum
+  // pass 1, every other pixel of every other row: histogram of the excess and its maximum, and
+  // the pixels whose red saturates alone (find_saturated_cluster)
   std::uint32_t hist[256] = {};
   int best = -1, bx = 0, by = 0;
+  SatPt sat[kSpotSatMax];
+  int n_sat = 0;
+  bool sat_overflow = false;
   for (int y = y0; y <= y1; y += 2) {
     const std::uint8_t* p = f.pixel(x0, y);
     const std::ptrdiff_t step = 2 * f.pixel_stride;
     for (int x = x0; x <= x1; x += 2, p += step) {
       const int e = excess_at(p);
+      if (e >= kSpotSatExcess && p[2 * cs] >= kSpotSaturated) {
+        if (n_sat < kSpotSatMax) sat[n_sat++] = SatPt{static_cast<std::int16_t>(x), static_cast<std::int16_t>(y)};
+        else sat_overflow = true;
+      }
       if (e < min_excess) continue;
       ++hist[e];
       if (e > best) { best = e; bx = x; by = y; }
     }
   }
-  if (best < min_excess) return find_bright_blob(f, cfg, x0, x1, y0, y1);
+  // no bright blob either: the cluster whose red alone saturates
+  auto blob_or_saturated = [&]() {
+    const LaserSpot blob = find_bright_blob(f, cfg, x0, x1, y0, y1);
+    return blob.found ? blob : find_saturated_cluster(f, sat, n_sat, sat_overflow);
+  };
+  if (best < min_excess) return blob_or_saturated();
   constexpr int kBand = 48;  // pixels within this much of the peak excess belong to the spot
   const int thr = best - kBand > min_excess ? best - kBand : min_excess;
   long near_peak = 0;
   for (int e = thr; e < 256; ++e) near_peak += hist[e];
-  if (4 * near_peak > cfg.laser_max_pixels) return find_bright_blob(f, cfg, x0, x1, y0, y1);  // a red object
+  if (4 * near_peak > cfg.laser_max_pixels) return blob_or_saturated();  // a red object
   // pass 2, full resolution around the peak: weighted centroid
   constexpr int kRadius = 12;
   double sx = 0.0, sy = 0.0, sw = 0.0;
@@ -167,9 +233,9 @@ LaserSpot find_laser_spot(const ImageView& f, const VisionConfig& cfg, float aro
   if (max_r < kSpotSaturated) {
     // Nothing near the reddest cluster saturates: it is the surface of a red object (a cap, a
     // label), not the spot, whose core saturates red on anything it falls on. The spot is then
-    // where it blooms white (on a white label its red excess is small); when no such blob is
-    // seen, the red cluster it is.
-    const LaserSpot blob = find_bright_blob(f, cfg, x0, x1, y0, y1);
+    // where it blooms white (on a white label its red excess is small), or where its red alone
+    // saturates; when neither is seen, the red cluster it is.
+    const LaserSpot blob = blob_or_saturated();
     if (blob.found) return blob;
   }
   spot.found = true;

@@ -359,6 +359,47 @@ std::vector<std::uint8_t> pen_against_box(int w, int h, double spot_x, double sp
 }
 }  // namespace
 
+TEST_CASE("the spot on a white marker: no brighter than its lit top, beside a glint along a red cap") {
+  Portable p;
+  cvs_test::Scene s;
+  s.obj[0] = s.obj[1] = s.obj[2] = 215;  // a white marker's body
+  s.laser = false;
+  s.cx = 320; s.cy = 240; s.long_px = 200; s.short_px = 40; s.angle_rad = 0.0;
+  auto img = cvs_test::render(s);
+  auto px = [&](int x, int y) { return &img[(static_cast<std::size_t>(y) * s.w + x) * 3]; };
+  // its lit top saturates white in a band along it (brighter than the spot's core)
+  for (int y = 222; y < 228; ++y)
+    for (int x = 222; x < 418; ++x) { std::uint8_t* q = px(x, y); q[0] = q[1] = q[2] = 255; }
+  // a red cap at its left end (R 190: never saturated) with a glint along its edge that
+  // saturates red: a line 2 px high and 40 px long
+  for (int y = 222; y < 258; ++y)
+    for (int x = 180; x < 222; ++x) { std::uint8_t* q = px(x, y); q[0] = 40; q[1] = 40; q[2] = 190; }
+  for (int y = 224; y < 226; ++y)
+    for (int x = 181; x < 221; ++x) { std::uint8_t* q = px(x, y); q[0] = 150; q[1] = 150; q[2] = 255; }
+  // the spot near the body's lower edge: a core not quite white, a halo saturating red only
+  const double sx = 330.4, sy = 250.6;
+  for (int y = 242; y <= 259; ++y)
+    for (int x = 322; x <= 339; ++x) {
+      const double r = std::hypot(x - sx, y - sy);
+      std::uint8_t* q = px(x, y);
+      if (r <= 2.5) { q[0] = 225; q[1] = 250; q[2] = 255; }
+      else if (r <= 5.5) { q[0] = 180; q[1] = 200; q[2] = 255; }
+    }
+  const cvs::Measurement m = p.v.measure(packed(img, s.w, s.h), 0.3f, nullptr);
+  CHECK(m.seed_source == cvs::SeedSource::Laser);
+  CHECK(m.seed_x == doctest::Approx(sx).epsilon(0.01));
+  CHECK(m.seed_y == doctest::Approx(sy).epsilon(0.01));
+  // the glint alone is a line, not a spot: the seed is not on it
+  for (int y = 242; y <= 259; ++y)
+    for (int x = 322; x <= 339; ++x) {
+      std::uint8_t* q = px(x, y);
+      if (y >= 258 || std::hypot(x - sx, y - sy) <= 5.5) { q[0] = q[1] = q[2] = 215; }
+    }
+  const cvs::Measurement mg = p.v.measure(packed(img, s.w, s.h), 0.3f, nullptr);
+  CHECK(!(mg.seed_source == cvs::SeedSource::Laser && mg.seed_y < 228.0f && mg.seed_x < 222.0f &&
+          mg.seed_y > 222.0f));
+}
+
 TEST_CASE("a faceless spot on a thin part of a region: the part, split from what is thicker") {
   const int w = 640, h = 480;
   const auto img = pen_against_box(w, h, 270.0, 305.5);
