@@ -289,3 +289,18 @@ def test_the_spot_on_a_white_marker_beside_its_glossy_red_cap_is_found(backend):
         m = v.measure(f.image, f.truth.distance_m)
         assert m.seed_source == "laser"
         assert np.hypot(m.seed_px[0] - f.truth.laser_px[0], m.seed_px[1] - f.truth.laser_px[1]) < 4.0
+
+
+@pytest.mark.parametrize("backend", ["portable", "opencv"])
+def test_a_face_split_by_the_spots_halo_is_one_face(backend):
+    # a matchbox 3.6 x 5.3 cm lying at 0.50 m in dim light, the spot near the edge between its
+    # label and its side: the halo's edge ring cuts the face under it in pieces, none holding
+    # three of the eight points around the spot; together they hold five, and as one face they
+    # give the box (not the 1.7 x 2.5 cm piece a single one is)
+    trial = _study_frames("Matchbox", 0.50, "dim", seed=124607912, n=4)
+    v = cvs.Vision(CAM, backend=backend)
+    f = trial.frames[1]
+    m = v.measure(f.image, f.truth.distance_m)
+    assert m.found and m.seed_source == "laser"
+    assert m.short_m == pytest.approx(f.truth.silhouette_short_m, rel=0.12)
+    assert m.long_m == pytest.approx(f.truth.silhouette_long_m, rel=0.10)

@@ -22,6 +22,7 @@
 
 namespace cvs::detail {
 
+constexpr int kSplitFaceVotes = 5;       ///< of the 8 points around the spot, enclosed pieces of a split face hold this many
 constexpr int kPartAdjacencyPx = 10;      ///< parts closer than this touch (an edge band between them)
 constexpr int kPartBandPx = 4;            ///< the target reaches this far past its parts (its edge band)
 constexpr double kMergedSolidity = 0.85;  ///< a target region less convex than this holds more than one object

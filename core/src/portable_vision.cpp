@@ -633,7 +633,32 @@ bool PortableVision::label_background(const ImageView& f, const LaserSpot& spot,
     }
     int best = -1;
     for (int j = 0; j < n_roots; ++j) if (votes[j] >= 3 && (best < 0 || votes[j] > votes[best])) best = j;
-    if (best >= 0) seed_root = votes_root[best];
+    if (best >= 0) {
+      seed_root = votes_root[best];
+    } else {
+      // No region holds three of the points, but enclosed pieces (and the spot's own little
+      // region) hold detail::kSplitFaceVotes together: the halo split the face under it (a
+      // rubber's bands) -- they are one face, under the root that comes first (a region's root is
+      // its first run).
+      std::int32_t merge[9];
+      int n_merge = 0, v = 0;
+      for (int j = 0; j < n_roots; ++j)
+        if (runs_[votes_root[j]].sides == 0) { merge[n_merge++] = votes_root[j]; v += votes[j]; }
+      if (n_merge >= 2 && v >= detail::kSplitFaceVotes) {
+        if (seed_root >= 0 && runs_[seed_root].sides == 0) merge[n_merge++] = seed_root;
+        std::int32_t r0 = merge[0];
+        for (int j = 1; j < n_merge; ++j) r0 = std::min(r0, merge[j]);
+        std::int32_t area = 0;
+        for (int j = 0; j < n_merge; ++j) area += runs_[merge[j]].area;
+        for (std::int32_t i = 0; i < n_runs_; ++i) {
+          const std::int32_t p = runs_[i].parent;
+          for (int j = 0; j < n_merge; ++j)
+            if (p == merge[j]) { runs_[i].parent = r0; break; }
+        }
+        runs_[r0].area = area;
+        seed_root = r0;
+      }
+    }
   }
   if (seed_root >= 0) {
     const Run& root = runs_[seed_root];

@@ -186,7 +186,35 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
       }
       int best = -1, best_votes = 2;
       for (const auto& v : votes) if (v.second > best_votes) { best = v.first; best_votes = v.second; }
-      if (best > 0) l = best;
+      if (best > 0) {
+        l = best;
+      } else {
+        // the face split by the halo (the portable backend's note): the enclosed pieces as one
+        // face, under the label of the piece that comes first in raster order
+        std::vector<int> merge;
+        int v = 0;
+        for (const auto& vt : votes)
+          if (touches[static_cast<std::size_t>(vt.first)] == 0) { merge.push_back(vt.first); v += vt.second; }
+        if (merge.size() >= 2 && v >= detail::kSplitFaceVotes) {
+          if (l > 0 && touches[static_cast<std::size_t>(l)] == 0) merge.push_back(l);
+          std::vector<std::uint8_t> in(static_cast<std::size_t>(n_bg), 0);
+          for (int lab : merge) in[static_cast<std::size_t>(lab)] = 1;
+          int l0 = 0, area = 0;
+          for (int y = 0; y < h && l0 == 0; ++y) {
+            const int* lr = labels_.ptr<int>(y);
+            for (int x = 0; x < w; ++x)
+              if (in[static_cast<std::size_t>(lr[x])]) { l0 = lr[x]; break; }
+          }
+          for (int lab : merge) area += stats_.at<int>(lab, cv::CC_STAT_AREA);
+          for (int y = 0; y < h; ++y) {
+            int* lr = labels_.ptr<int>(y);
+            for (int x = 0; x < w; ++x)
+              if (in[static_cast<std::size_t>(lr[x])]) lr[x] = l0;
+          }
+          stats_.at<int>(l0, cv::CC_STAT_AREA) = area;
+          l = l0;
+        }
+      }
     }
     const bool seed_enclosed = l > 0 && touches[static_cast<std::size_t>(l)] == 0;
     seed_enclosed_ = seed_enclosed;
