@@ -121,9 +121,12 @@ LaserSpot find_saturated_cluster(const ImageView& f, const SatPt* cand, int n_ca
   if (overflow || n_cand < 1) return spot;
   constexpr int r1 = kSpotSatRadiusPx * kSpotSatRadiusPx, r2 = 4 * r1;
   int best = -1, bi = -1;
+  // (the candidates come in raster order: those within 2 radii of i's row are a run around it)
+  int lo = 0;
   for (int i = 0; i < n_cand; ++i) {
+    while (cand[lo].y < cand[i].y - 2 * kSpotSatRadiusPx) ++lo;
     int disc = 0, ring = 0;
-    for (int j = 0; j < n_cand; ++j) {
+    for (int j = lo; j < n_cand && cand[j].y <= cand[i].y + 2 * kSpotSatRadiusPx; ++j) {
       const int dx = cand[j].x - cand[i].x, dy = cand[j].y - cand[i].y, d2 = dx * dx + dy * dy;
       if (d2 <= r1) ++disc;
       else if (d2 <= r2) ++ring;
