@@ -58,7 +58,31 @@ constexpr int kSpotRingPx = 10;
 constexpr int kSpotContrast = 120;
 constexpr int kSpotMinRed = 4;
 
-LaserSpot find_bright_blob(const ImageView& f, const VisionConfig& cfg, int x0, int x1, int y0, int y1) noexcept {
+/// The spot as an isolated compact cluster of pixels that pass the spot's red test (laser_min_red,
+/// laser_min_excess) with their red saturated (R >= kSpotSaturated): the rim of a red laser's
+/// spot, on a white marker or label as on anything else, where G and B stay below R. Of the
+/// window's such pixels on every other row and column (`sat`, gathered by find_bright_blob's scan,
+/// which looks at every pixel whose red saturates; none found when there are more than
+/// kSpotSatMax: a red surface saturating over an area), the one with the most
+/// others within kSpotSatRadiusPx is the spot's when the ring out to
+/// twice that radius holds at most a quarter as many (a glint along a red cap's edge is a line:
+/// its ring holds as many as its disc); the centre is the centroid of the full-resolution pixels
+/// within the radius.
+constexpr int kSpotSatRadiusPx = 12;
+constexpr int kSpotSatMax = 256;
+/// Whether pixel p passes the spot's red test with its red saturated.
+inline bool red_saturated(const std::uint8_t* p, std::ptrdiff_t cs, const VisionConfig& cfg) {
+  const int r = p[2 * cs];
+  return r >= kSpotSaturated && r >= cfg.laser_min_red && r - std::max<int>(p[0], p[cs]) >= cfg.laser_min_excess;
+}
+
+struct SatCandidates {
+  struct Pt { std::int16_t x, y; } pt[kSpotSatMax];
+  int n = 0;
+  bool overflow = false;
+};
+LaserSpot find_bright_blob(const ImageView& f, const VisionConfig& cfg, int x0, int x1, int y0, int y1,
+                           SatCandidates* sat = nullptr) noexcept {
   LaserSpot spot{false, 0.0f, 0.0f, 0};
   const std::ptrdiff_t cs = f.channel_stride;
   auto lum = [&](int x, int y) {
@@ -73,6 +97,10 @@ LaserSpot find_bright_blob(const ImageView& f, const VisionConfig& cfg, int x0, 
   for (int y = ya; y <= yb; y += 2) {
     for (int x = xa; x <= xb; x += 2) {
       if (f.pixel(x, y)[2 * cs] < kSpotSaturated) continue;
+      if (sat != nullptr && red_saturated(f.pixel(x, y), cs, cfg)) {
+        if (sat->n < kSpotSatMax) sat->pt[sat->n++] = SatCandidates::Pt{static_cast<std::int16_t>(x), static_cast<std::int16_t>(y)};
+        else sat->overflow = true;
+      }
       const int l = lum(x, y);
       int ring = 0;
       for (const auto& d : kRing) ring = std::max(ring, lum(x + d[0], y + d[1]));
@@ -102,23 +130,12 @@ LaserSpot find_bright_blob(const ImageView& f, const VisionConfig& cfg, int x0, 
   return spot;
 }
 
-/// The spot as an isolated compact cluster of pixels whose red saturates while green and blue do
-/// not (R >= kSpotSaturated, R - max(G, B) >= kSpotSatExcess): the rim of a red laser's spot, on a
-/// white marker or label as on anything else. Of the window's such pixels on every other row and
-/// column (`cand`, `n_cand` of them, from the first pass of find_laser_spot; `overflow`: more than
-/// it holds, a red surface saturating over an area), the one with the most others within
-/// kSpotSatRadiusPx is the spot's when the ring out to twice that radius holds at most a quarter
-/// as many (a glint along a red cap's edge is a line: its ring holds as many as its disc); the
-/// centre is the centroid of the full-resolution pixels within the radius.
-constexpr int kSpotSatExcess = 20;
-constexpr int kSpotSatRadiusPx = 12;
-constexpr int kSpotSatMax = 256;
-struct SatPt {
-  std::int16_t x, y;
-};
-LaserSpot find_saturated_cluster(const ImageView& f, const SatPt* cand, int n_cand, bool overflow) noexcept {
+LaserSpot find_saturated_cluster(const ImageView& f, const VisionConfig& cfg, const SatCandidates& sat) noexcept {
   LaserSpot spot{false, 0.0f, 0.0f, 0};
-  if (overflow || n_cand < 1) return spot;
+  const std::ptrdiff_t cs = f.channel_stride;
+  const SatCandidates::Pt* cand = sat.pt;
+  const int n_cand = sat.n;
+  if (sat.overflow || n_cand < 1) return spot;
   constexpr int r1 = kSpotSatRadiusPx * kSpotSatRadiusPx, r2 = 4 * r1;
   int best = -1, bi = -1;
   // (the candidates come in raster order: those within 2 radii of i's row are a run around it)
@@ -134,16 +151,13 @@ LaserSpot find_saturated_cluster(const ImageView& f, const SatPt* cand, int n_ca
     if (4 * ring <= disc && disc > best) { best = disc; bi = i; }
   }
   if (bi < 0) return spot;
-  const std::ptrdiff_t cs = f.channel_stride;
   const int mx = cand[bi].x, my = cand[bi].y;
   double sx = 0.0, sy = 0.0;
   int n = 0;
   for (int y = std::max(0, my - kSpotSatRadiusPx); y <= std::min(f.height - 1, my + kSpotSatRadiusPx); ++y)
     for (int x = std::max(0, mx - kSpotSatRadiusPx); x <= std::min(f.width - 1, mx + kSpotSatRadiusPx); ++x) {
       if ((x - mx) * (x - mx) + (y - my) * (y - my) > r1) continue;
-      const std::uint8_t* p = f.pixel(x, y);
-      const int r = p[2 * cs];
-      if (r < kSpotSaturated || r - std::max<int>(p[0], p[cs]) < kSpotSatExcess) continue;
+      if (!red_saturated(f.pixel(x, y), cs, cfg)) continue;
       sx += x;
       sy += y;
       ++n;
@@ -161,7 +175,7 @@ LaserSpot find_laser_spot(const ImageView& f, const VisionConfig& cfg, float aro
   // The spot is the reddest thing in the window: a small cluster whose excess R - max(G, B) is
   // near the window's maximum. A red object (a can, a red-and-white tablecloth) raises the excess
   // over a large area instead, or outdoes the spot's: then the spot is the brightest compact blob
-  // with its red saturated (find_bright_blob), else the isolated cluster whose red alone saturates
+  // with its red saturated (find_bright_blob), else the isolated cluster of red pixels whose red saturates
   // (find_saturated_cluster: the spot on a white surface beside a glossy red cap, on a wooden
   // table whose red passes the red test), and when there is neither it is not found (the seed
   // falls back).
@@ -181,31 +195,26 @@ LaserSpot find_laser_spot(const ImageView& f, const VisionConfig& cfg, float aro
     const int b = p[0], g = p[cs], r = p[2 * cs];
     return r >= min_red ? r - (g > b ? g : b) : -1;
   };
-  // pass 1, every other pixel of every other row: histogram of the excess and its maximum, and
-  // the pixels whose red saturates alone (find_saturated_cluster)
+  // pass 1, every other pixel of every other row: histogram of the excess and its maximum
   std::uint32_t hist[256] = {};
   int best = -1, bx = 0, by = 0;
-  SatPt sat[kSpotSatMax];
-  int n_sat = 0;
-  bool sat_overflow = false;
   for (int y = y0; y <= y1; y += 2) {
     const std::uint8_t* p = f.pixel(x0, y);
     const std::ptrdiff_t step = 2 * f.pixel_stride;
     for (int x = x0; x <= x1; x += 2, p += step) {
       const int e = excess_at(p);
-      if (e >= kSpotSatExcess && p[2 * cs] >= kSpotSaturated) {
-        if (n_sat < kSpotSatMax) sat[n_sat++] = SatPt{static_cast<std::int16_t>(x), static_cast<std::int16_t>(y)};
-        else sat_overflow = true;
-      }
       if (e < min_excess) continue;
       ++hist[e];
       if (e > best) { best = e; bx = x; by = y; }
     }
   }
-  // no bright blob either: the cluster whose red alone saturates
+  // no bright blob either: the cluster of red pixels whose red saturates (gathered by the blob's
+  // scan, which visits the saturated pixels anyway: counting them in the pass above cost every red
+  // pixel of a wooden table)
   auto blob_or_saturated = [&]() {
-    const LaserSpot blob = find_bright_blob(f, cfg, x0, x1, y0, y1);
-    return blob.found ? blob : find_saturated_cluster(f, sat, n_sat, sat_overflow);
+    SatCandidates sat;
+    const LaserSpot blob = find_bright_blob(f, cfg, x0, x1, y0, y1, &sat);
+    return blob.found ? blob : find_saturated_cluster(f, cfg, sat);
   };
   if (best < min_excess) return blob_or_saturated();
   constexpr int kBand = 48;  // pixels within this much of the peak excess belong to the spot
@@ -236,8 +245,8 @@ LaserSpot find_laser_spot(const ImageView& f, const VisionConfig& cfg, float aro
   if (max_r < kSpotSaturated) {
     // Nothing near the reddest cluster saturates: it is the surface of a red object (a cap, a
     // label), not the spot, whose core saturates red on anything it falls on. The spot is then
-    // where it blooms white (on a white label its red excess is small), or where its red alone
-    // saturates; when neither is seen, the red cluster it is.
+    // where it blooms white (on a white label its red excess is small), or where red pixels
+    // saturate in an isolated cluster; when neither is seen, the red cluster it is.
     const LaserSpot blob = blob_or_saturated();
     if (blob.found) return blob;
   }
