@@ -248,12 +248,21 @@ def test_a_pen_touching_a_bottle_is_split_from_it_by_thickness():
         assert mj.long_m > 1.4 * t.silhouette_long_m  # without the split: the pen and the bottle
 
 
+# scenes where the spot falls on white beside something redder than itself (study seeds):
+# - a small bottle at 0.50 m in clutter, two markers with red caps lying before it: the spot on
+#   the bottle's white label blooms white (little red excess), the caps are redder but nowhere
+#   saturated, so the spot is the blooming blob;
+# - a white marker with a red cap lying on a wooden table at 0.30 m: the spot at the marker's
+#   lower edge is no brighter than the marker's lit top (no bright blob), the wood is red enough
+#   to flood the red test, and the glossy cap saturates red in a glint along its edge; the spot
+#   is the one isolated cluster of red pixels whose red saturates
+WHITE_SPOTS = [("Small bottle", 0.50, "clutter", 1296000848), ("Marker", 0.30, "textured", 1951994812)]
+
+
 @pytest.mark.parametrize("backend", ["portable", "opencv"])
-def test_the_spot_on_a_white_label_is_not_a_red_cap_beside_it(backend):
-    # a small bottle at 0.50 m in clutter, two markers with red caps lying before it: the spot on
-    # the bottle's white label blooms white (little red excess), the caps are redder but nowhere
-    # saturated, so the spot is the blooming blob
-    trial = _study_frames("Small bottle", 0.50, "clutter", seed=1296000848)
+@pytest.mark.parametrize("name,distance,condition,seed", WHITE_SPOTS, ids=[w[0] for w in WHITE_SPOTS])
+def test_the_spot_on_white_is_not_the_red_beside_it(backend, name, distance, condition, seed):
+    trial = _study_frames(name, distance, condition, seed=seed)
     v = cvs.Vision(CAM, backend=backend)
     for f in trial.frames:
         m = v.measure(f.image, f.truth.distance_m)
@@ -275,20 +284,6 @@ def test_a_small_bottle_before_a_high_contrast_texture_is_found(backend):
     assert np.median([m.short_m for m in ms]) == pytest.approx(sil_s, rel=0.15)
     d = v.estimate([f.image for f in trial.frames], [f.truth.distance_m for f in trial.frames])
     assert str(d.grasp) == "TS"
-
-
-@pytest.mark.parametrize("backend", ["portable", "opencv"])
-def test_the_spot_on_a_white_marker_beside_its_glossy_red_cap_is_found(backend):
-    # a white marker with a red cap lying on a wooden table at 0.30 m: the spot at the marker's
-    # lower edge is no brighter than the marker's lit top (no bright blob), the wood is red enough
-    # to flood the red test, and the glossy cap saturates red in a glint along its edge; the spot
-    # is the one isolated cluster whose red saturates while green and blue do not
-    trial = _study_frames("Marker", 0.30, "textured", seed=1951994812)
-    v = cvs.Vision(CAM, backend=backend)
-    for f in trial.frames:
-        m = v.measure(f.image, f.truth.distance_m)
-        assert m.seed_source == "laser"
-        assert np.hypot(m.seed_px[0] - f.truth.laser_px[0], m.seed_px[1] - f.truth.laser_px[1]) < 4.0
 
 
 @pytest.mark.parametrize("backend", ["portable", "opencv"])
