@@ -637,9 +637,9 @@ bool PortableVision::label_background(const ImageView& f, const LaserSpot& spot,
       seed_root = votes_root[best];
     } else {
       // No region holds three of the points, but enclosed pieces (and the spot's own little
-      // region) hold detail::kSplitFaceVotes together: the halo split the face under it (a
-      // rubber's bands) -- they are one face, under the root that comes first (a region's root is
-      // its first run).
+      // region) hold detail::kSplitFaceVotes together: the halo's edge ring split the face under
+      // it (a matchbox's label and side) -- they are one face, under the root that comes first (a
+      // region's root is its first run).
       std::int32_t merge[9];
       int n_merge = 0, v = 0;
       for (int j = 0; j < n_roots; ++j)

@@ -63,11 +63,10 @@ constexpr int kSpotMinRed = 4;
 /// spot, on a white marker or label as on anything else, where G and B stay below R. Of the
 /// window's such pixels on every other row and column (`sat`, gathered by find_bright_blob's scan,
 /// which looks at every pixel whose red saturates; none found when there are more than
-/// kSpotSatMax: a red surface saturating over an area), the one with the most
-/// others within kSpotSatRadiusPx is the spot's when the ring out to
-/// twice that radius holds at most a quarter as many (a glint along a red cap's edge is a line:
-/// its ring holds as many as its disc); the centre is the centroid of the full-resolution pixels
-/// within the radius.
+/// kSpotSatMax: a red surface saturating over an area), the one with the most others within
+/// kSpotSatRadiusPx is the spot's when the ring out to twice that radius holds at most a quarter
+/// as many (a glint along a red cap's edge is a line: its ring holds as many as its disc); the
+/// centre is the centroid of the full-resolution pixels within the radius.
 constexpr int kSpotSatRadiusPx = 12;
 constexpr int kSpotSatMax = 256;
 /// Whether pixel p passes the spot's red test with its red saturated.
@@ -98,8 +97,8 @@ LaserSpot find_bright_blob(const ImageView& f, const VisionConfig& cfg, int x0, 
     for (int x = xa; x <= xb; x += 2) {
       if (f.pixel(x, y)[2 * cs] < kSpotSaturated) continue;
       if (sat != nullptr && red_saturated(f.pixel(x, y), cs, cfg)) {
-        if (sat->n < kSpotSatMax) sat->pt[sat->n++] = SatCandidates::Pt{static_cast<std::int16_t>(x), static_cast<std::int16_t>(y)};
-        else sat->overflow = true;
+        if (sat->n == kSpotSatMax) sat->overflow = true;
+        else sat->pt[sat->n++] = SatCandidates::Pt{static_cast<std::int16_t>(x), static_cast<std::int16_t>(y)};
       }
       const int l = lum(x, y);
       int ring = 0;
@@ -175,10 +174,10 @@ LaserSpot find_laser_spot(const ImageView& f, const VisionConfig& cfg, float aro
   // The spot is the reddest thing in the window: a small cluster whose excess R - max(G, B) is
   // near the window's maximum. A red object (a can, a red-and-white tablecloth) raises the excess
   // over a large area instead, or outdoes the spot's: then the spot is the brightest compact blob
-  // with its red saturated (find_bright_blob), else the isolated cluster of red pixels whose red saturates
-  // (find_saturated_cluster: the spot on a white surface beside a glossy red cap, on a wooden
-  // table whose red passes the red test), and when there is neither it is not found (the seed
-  // falls back).
+  // with its red saturated (find_bright_blob), else the isolated cluster of red pixels whose red
+  // saturates (find_saturated_cluster: the spot on a white surface beside a glossy red cap, on a
+  // wooden table whose red passes the red test), and when there is neither it is not found (the
+  // seed falls back).
   LaserSpot spot{false, 0.0f, 0.0f, 0};
   if (!cfg.laser_enabled) return spot;
   const int half_w = static_cast<int>(0.5f * cfg.laser_search_fraction * static_cast<float>(f.width));

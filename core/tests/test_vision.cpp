@@ -389,15 +389,15 @@ TEST_CASE("the spot on a white marker: no brighter than its lit top, beside a gl
   CHECK(m.seed_source == cvs::SeedSource::Laser);
   CHECK(m.seed_x == doctest::Approx(sx).epsilon(0.01));
   CHECK(m.seed_y == doctest::Approx(sy).epsilon(0.01));
-  // the glint alone is a line, not a spot: the seed is not on it
+  // the glint alone is a line, not a spot (and the cap, red over more pixels than a spot has, is a
+  // red object): no spot, the seed falls back to the image centre
   for (int y = 242; y <= 259; ++y)
     for (int x = 322; x <= 339; ++x) {
       std::uint8_t* q = px(x, y);
       if (y >= 258 || std::hypot(x - sx, y - sy) <= 5.5) { q[0] = q[1] = q[2] = 215; }
     }
   const cvs::Measurement mg = p.v.measure(packed(img, s.w, s.h), 0.3f, nullptr);
-  CHECK(!(mg.seed_source == cvs::SeedSource::Laser && mg.seed_y < 228.0f && mg.seed_x < 222.0f &&
-          mg.seed_y > 222.0f));
+  CHECK(mg.seed_source == cvs::SeedSource::Centre);
 }
 
 TEST_CASE("a faceless spot on a thin part of a region: the part, split from what is thicker") {
