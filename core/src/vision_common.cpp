@@ -97,8 +97,8 @@ LaserSpot find_bright_blob(const ImageView& f, const VisionConfig& cfg, int x0, 
     for (int x = xa; x <= xb; x += 2) {
       if (f.pixel(x, y)[2 * cs] < kSpotSaturated) continue;
       if (sat != nullptr && red_saturated(f.pixel(x, y), cs, cfg)) {
-        if (sat->n == kSpotSatMax) sat->overflow = true;
-        else sat->pt[sat->n++] = SatCandidates::Pt{static_cast<std::int16_t>(x), static_cast<std::int16_t>(y)};
+        if (sat->n < kSpotSatMax) sat->pt[sat->n++] = SatCandidates::Pt{static_cast<std::int16_t>(x), static_cast<std::int16_t>(y)};
+        else sat->overflow = true;
       }
       const int l = lum(x, y);
       int ring = 0;
