@@ -299,3 +299,50 @@ def test_a_face_split_by_the_spots_halo_is_one_face(backend):
     assert m.found and m.seed_source == "laser"
     assert m.short_m == pytest.approx(f.truth.silhouette_short_m, rel=0.12)
     assert m.long_m == pytest.approx(f.truth.silhouette_long_m, rel=0.10)
+
+
+# study trials (trial_seed(0, ...)) of small lying objects on the textured table whose face leaked
+# through the texture's edges into the table: the region under the spot reached the frame border
+LEAKED = [("Rubber 1", 0.50, 2860517787, "B"), ("Pen", 0.30, 1110773609, "LS")]
+
+
+@pytest.mark.parametrize("backend", ["portable", "opencv"])
+@pytest.mark.parametrize("name,distance,seed,grasp", LEAKED, ids=[x[0] for x in LEAKED])
+def test_a_face_leaked_into_the_texture_is_found_at_twice_the_threshold(backend, name, distance, seed, grasp):
+    # a 1 x 1.5 cm rubber at 0.50 m (about 18 x 13 px, most of them the spot's halo) and a 1 x 13 cm
+    # pen at 0.30 m on a gingham cloth: at the threshold the cloth's texture sets (about 75), the
+    # region under the spot was the cloth itself, 58 x 11 cm for the rubber and reaching the frame
+    # border; at twice that threshold the cloth's edges are gone and the object's own outline is not
+    trial = _study_frames(name, distance, "textured", seed=seed, n=4)
+    v = cvs.Vision(CAM, backend=backend)
+    ms = [v.measure(f.image, f.truth.distance_m) for f in trial.frames]
+    assert all(m.found and m.seed_source == "laser" and not m.truncated for m in ms)
+    assert all(m.edge_threshold > 2.0 * v.config.vision.edge_threshold_min for m in ms)
+    sil_l = np.median([f.truth.silhouette_long_m for f in trial.frames])
+    assert np.median([m.long_m for m in ms]) == pytest.approx(sil_l, rel=0.10)
+    d = v.estimate([f.image for f in trial.frames], [f.truth.distance_m for f in trial.frames])
+    assert str(d.grasp) == grasp
+
+
+@pytest.mark.parametrize("backend", ["portable", "opencv"])
+@pytest.mark.parametrize("threshold", [72.0, 96.0])
+def test_a_narrow_face_split_in_two_by_the_halo_is_one_face(backend, threshold):
+    # the embedded self-test's spray can (6 x 12 cm at 0.45 m, 160 x 120): its face is hardly
+    # wider than the spot's halo, and at a threshold that leaves the halo's ring closed the ring
+    # cuts the face into an upper and a lower piece, three and four of the eight points around the
+    # spot; each no larger than the halo, they are one face (the upper one alone was 7 cm long)
+    import json
+    from pathlib import Path
+
+    import cv2
+
+    root = Path(__file__).parent / "data" / "embedded"
+    profile = next(p for p in json.loads((root / "manifest.json").read_text())["profiles"] if p["name"] == "160x120")
+    frame = next(f for f in profile["frames"] if f["id"] == "spray_can")
+    c = profile["camera"]
+    cam = cvs.Camera(width=profile["width"], height=profile["height"], fx=c["fx"], fy=c["fy"], cx=c["cx"], cy=c["cy"])
+    v = cvs.Vision(cam, config={"vision": {"edge_threshold_min": threshold}}, backend=backend)
+    m = v.measure(cv2.imread(str(root / frame["file"])), frame["distance_m"])
+    assert m.found and m.seed_source == "laser" and m.edge_threshold == threshold
+    assert m.short_m == pytest.approx(frame["short_m"], rel=0.10)
+    assert m.long_m == pytest.approx(frame["long_m"], rel=0.05)

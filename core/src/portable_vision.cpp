@@ -633,13 +633,24 @@ bool PortableVision::label_background(const ImageView& f, const LaserSpot& spot,
     }
     int best = -1;
     for (int j = 0; j < n_roots; ++j) if (votes[j] >= 3 && (best < 0 || votes[j] > votes[best])) best = j;
-    if (best >= 0) {
+    int n_major = 0;  // enclosed pieces holding three points or more, none much larger than the halo
+    for (int j = 0; j < n_roots; ++j) {
+      if (votes[j] < 3) continue;
+      if (runs_[votes_root[j]].sides != 0 || runs_[votes_root[j]].area > detail::kSplitPieceArea * r * r) {
+        n_major = 0;
+        break;
+      }
+      ++n_major;
+    }
+    if (best >= 0 && n_major < 2) {
       seed_root = votes_root[best];
     } else {
-      // No region holds three of the points, but enclosed pieces (and the spot's own little
-      // region) hold detail::kSplitFaceVotes together: the halo's edge ring split the face under
-      // it (a matchbox's label and side) -- they are one face, under the root that comes first (a
-      // region's root is its first run).
+      // No region holds three of the points, or two enclosed pieces no larger than the halo
+      // hold three each, and enclosed pieces (and the spot's own little region) hold
+      // detail::kSplitFaceVotes together: the halo's edge ring split the face under it (a
+      // matchbox's label and side; a can at 160 x 120 whose face is hardly wider than the halo)
+      // -- they are one face, under the root that comes first (a region's root is its first run).
+      // Pieces much larger than the halo are faces of their own (a box's top and front).
       std::int32_t merge[9];
       int n_merge = 0, v = 0;
       for (int j = 0; j < n_roots; ++j)
@@ -1342,6 +1353,25 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
       else target_root_ = -1;                                   // nothing, as the first time
     }
     return m;
+  }
+  // Texture raised the threshold (its gradients set the median) and the region under the spot
+  // reaches the frame border: the face leaked through the texture's edges into the table or the
+  // wall (a rubber on a gingham cloth, a pen on marble, whose few pixels are nearly all outline),
+  // or it is an object cut by the border (a tall bottle at 30 cm). Once more at kLeakRetry times
+  // the threshold, where the texture's edges fall below it and the object's own outline does
+  // not; kept when its region no longer reaches the border and is smaller (a cut object still
+  // reaches it: the first result stands, the mask with it). The smaller region may be no larger
+  // than the spot's halo: a target that small is what its outline says, where a region reaching
+  // the border is not. Not on a plain ground (the threshold at its floor): there a region
+  // reaching the border is an object cut by it or joined to its neighbours, and the retry took
+  // part of one for the whole (a glue stick in clutter, 6.4 cm long of 9).
+  if (spot.found && m.found && m.truncated && threshold > cfg_.edge_threshold_min) {
+    Measurement m2 = m;
+    m2.found = false;
+    m2.reason = Reason::None;
+    attempt(f, spot, kLeakRetry * threshold, distance_m, m2);
+    if (m2.found && !m2.truncated && m2.area_px < m.area_px) return m2;
+    attempt(f, spot, threshold, distance_m, m);
   }
   // No face under the spot, and a region far from convex and sparse in its S x L box: the spot
   // sits in edge band through and through -- a ball, a small lying cylinder, whose shading across

@@ -219,6 +219,7 @@ class PortableVision final : public VisionEngine {
   static constexpr int kMaxParts = 256;  ///< candidate parts of the target (core/src/parts.hpp)
   static constexpr int kMaxRetries = 2;  ///< attempts at lower thresholds when the target was lost
   static constexpr float kFacelessRetry = 2.5f;  ///< threshold factor of the attempt when the spot has no face
+  static constexpr float kLeakRetry = 2.0f;  ///< threshold factor of the attempt when the target reaches the border
 
  private:
   // stages (portable/*.cpp)

@@ -186,7 +186,17 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
       }
       int best = -1, best_votes = 2;
       for (const auto& v : votes) if (v.second > best_votes) { best = v.first; best_votes = v.second; }
-      if (best > 0) {
+      int n_major = 0;  // enclosed pieces holding three points or more, none much larger than the halo
+      for (const auto& v : votes) {
+        if (v.second < 3) continue;
+        if (touches[static_cast<std::size_t>(v.first)] != 0 ||
+            stats_.at<int>(v.first, cv::CC_STAT_AREA) > detail::kSplitPieceArea * r * r) {
+          n_major = 0;
+          break;
+        }
+        ++n_major;
+      }
+      if (best > 0 && n_major < 2) {
         l = best;
       } else {
         // the face split by the halo (the portable backend's note): the enclosed pieces as one
@@ -748,16 +758,27 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     }
     return first;
   }
+  // the portable backend's attempt when texture raised the threshold and the target reaches the
+  // frame border
+  Measurement kept = first;
+  if (spot.found && first.found && first.truncated && threshold > cfg_.edge_threshold_min) {
+    Measurement m2 = first;
+    m2.found = false;
+    m2.reason = Reason::None;
+    m2 = attempt(PortableVision::kLeakRetry * threshold, m2);
+    if (m2.found && !m2.truncated && m2.area_px < first.area_px) return m2;
+    kept = attempt(threshold, m);
+  }
   // the portable backend's attempt when the spot has no face and its region is far from convex
   // and sparse in its S x L box
-  if (!spot.found || !first.found || have_face_ || !have_target_) return first;
+  if (!spot.found || !kept.found || have_face_ || !have_target_) return kept;
   bool border = false;
   const double solidity =
       spans_solidity(w, h, [&](int x, int y) { return target_.at<std::uint8_t>(y, x) != 0; }, hull_pts_, border);
   if (!(solidity >= 0.0 && solidity < detail::kMergedSolidity) ||
-      !detail::sparse_in_box(first.area_px, first.short_px, first.long_px))
-    return first;
-  Measurement m2 = first;
+      !detail::sparse_in_box(kept.area_px, kept.short_px, kept.long_px))
+    return kept;
+  Measurement m2 = kept;
   m2.found = false;
   m2.reason = Reason::None;
   m2 = attempt(PortableVision::kFacelessRetry * threshold, m2);
