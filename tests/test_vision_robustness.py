@@ -330,7 +330,7 @@ def test_a_narrow_face_split_in_two_by_the_halo_is_one_face(backend, threshold):
     # the embedded self-test's spray can (6 x 12 cm at 0.45 m, 160 x 120): its face is hardly
     # wider than the spot's halo, and at a threshold that leaves the halo's ring closed the ring
     # cuts the face into an upper and a lower piece, three and four of the eight points around the
-    # spot; each no larger than the halo, they are one face (the upper one alone was 7 cm long)
+    # spot; each about the size of the halo, they are one face (the upper one alone was 7 cm long)
     import json
     from pathlib import Path
 

@@ -23,7 +23,7 @@
 namespace cvs::detail {
 
 constexpr int kSplitFaceVotes = 5;       ///< of the 8 points around the spot, enclosed pieces of a split face hold this many
-constexpr float kSplitPieceArea = 8.0f;  ///< two pieces holding 3 points each are one split face when each is at most this x r^2
+constexpr float kSplitPieceArea = 6.0f;  ///< two pieces holding 3 points each are one split face when each is at most this x r^2 (the panels of a light bulb box at 0.5 m, 6.0 r^2 and more, are faces of their own)
 constexpr int kPartAdjacencyPx = 10;      ///< parts closer than this touch (an edge band between them)
 constexpr int kPartBandPx = 4;            ///< the target reaches this far past its parts (its edge band)
 constexpr double kMergedSolidity = 0.85;  ///< a target region less convex than this holds more than one object

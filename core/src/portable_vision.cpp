@@ -633,7 +633,7 @@ bool PortableVision::label_background(const ImageView& f, const LaserSpot& spot,
     }
     int best = -1;
     for (int j = 0; j < n_roots; ++j) if (votes[j] >= 3 && (best < 0 || votes[j] > votes[best])) best = j;
-    int n_major = 0;  // enclosed pieces holding three points or more, none much larger than the halo
+    int n_major = 0;  // enclosed pieces holding three points or more, none larger than kSplitPieceArea r^2
     for (int j = 0; j < n_roots; ++j) {
       if (votes[j] < 3) continue;
       if (runs_[votes_root[j]].sides != 0 || runs_[votes_root[j]].area > detail::kSplitPieceArea * r * r) {
@@ -645,12 +645,13 @@ bool PortableVision::label_background(const ImageView& f, const LaserSpot& spot,
     if (best >= 0 && n_major < 2) {
       seed_root = votes_root[best];
     } else {
-      // No region holds three of the points, or two enclosed pieces no larger than the halo
-      // hold three each, and enclosed pieces (and the spot's own little region) hold
-      // detail::kSplitFaceVotes together: the halo's edge ring split the face under it (a
-      // matchbox's label and side; a can at 160 x 120 whose face is hardly wider than the halo)
-      // -- they are one face, under the root that comes first (a region's root is its first run).
-      // Pieces much larger than the halo are faces of their own (a box's top and front).
+      // No region holds three of the points, or two enclosed pieces of at most
+      // detail::kSplitPieceArea r^2 each (about twice the halo's disc) hold three each, and
+      // enclosed pieces (and the spot's own little region) hold detail::kSplitFaceVotes together:
+      // the halo's edge ring split the face under it (a matchbox's label and side; a can at
+      // 160 x 120 whose face is hardly wider than the halo) -- they are one face, under the root
+      // that comes first (a region's root is its first run). Larger pieces are faces of their
+      // own (the label band and a panel of a box).
       std::int32_t merge[9];
       int n_merge = 0, v = 0;
       for (int j = 0; j < n_roots; ++j)
@@ -1362,7 +1363,8 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
   // not; kept when its region no longer reaches the border and is smaller (a cut object still
   // reaches it: the first result stands, the mask with it). The smaller region may be no larger
   // than the spot's halo: a target that small is what its outline says, where a region reaching
-  // the border is not. Not on a plain ground (the threshold at its floor): there a region
+  // the border is not; but not only the spot's bright core, which its own ring closes at any
+  // threshold (is_spot_core: the face of a cylinder on gingham is lost at twice the threshold). Not on a plain ground (the threshold at its floor): there a region
   // reaching the border is an object cut by it or joined to its neighbours, and the retry took
   // part of one for the whole (a glue stick in clutter, 6.4 cm long of 9).
   if (spot.found && m.found && m.truncated && threshold > cfg_.edge_threshold_min) {
@@ -1370,7 +1372,7 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
     m2.found = false;
     m2.reason = Reason::None;
     attempt(f, spot, kLeakRetry * threshold, distance_m, m2);
-    if (m2.found && !m2.truncated && m2.area_px < m.area_px) return m2;
+    if (m2.found && !m2.truncated && m2.area_px < m.area_px && !is_spot_core(spot, m2.long_px)) return m2;
     attempt(f, spot, threshold, distance_m, m);
   }
   // No face under the spot, and a region far from convex and sparse in its S x L box: the spot

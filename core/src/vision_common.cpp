@@ -418,6 +418,12 @@ bool is_spot_only(const LaserSpot& spot, float long_px) noexcept {
   return spot.found && long_px <= 2.0f * laser_spot_radius(spot) + 6.0f;
 }
 
+bool is_spot_core(const LaserSpot& spot, float long_px) noexcept {
+  // the disc of the spot's red pixels is 2 sqrt(pixels / pi) across; a region within half as much
+  // again is that disc, enclosed by the edge ring of its own flank
+  return spot.found && long_px <= 3.0f * std::sqrt(static_cast<float>(spot.pixels) / 3.14159265f);
+}
+
 float laser_spot_radius(const LaserSpot& spot) noexcept {
   if (!spot.found) return 0.0f;
   // The spot's outline (the steep flank of its bright core and halo) reaches about twice the

@@ -128,6 +128,11 @@ float checked_depth(const CameraModel& cam, const VisionConfig& cfg, float depth
 /// around the object were too weak for the threshold, and its face leaked into the background.
 bool is_spot_only(const LaserSpot& spot, float long_px) noexcept;
 
+/// The target found is no longer than 1.5 times the disc of the spot's red pixels: the spot's
+/// bright core, enclosed by the edge ring of its own flank, not an object (is_spot_only's halo
+/// may be one: a rubber 1.5 cm across at 0.5 m is 20 px, the halo's outline 30).
+bool is_spot_core(const LaserSpot& spot, float long_px) noexcept;
+
 /// Whether a region of mean colour `region` (B, G, R) beside ground of colour `ground` looks like
 /// the object's cast shadow on that ground: the same chromaticity, darker by a factor in
 /// [shadow_min_ratio, shadow_max_ratio] (a shadow takes away light, not colour; a power-law

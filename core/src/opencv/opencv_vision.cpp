@@ -186,7 +186,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
       }
       int best = -1, best_votes = 2;
       for (const auto& v : votes) if (v.second > best_votes) { best = v.first; best_votes = v.second; }
-      int n_major = 0;  // enclosed pieces holding three points or more, none much larger than the halo
+      int n_major = 0;  // enclosed pieces holding three points or more, none larger than kSplitPieceArea r^2
       for (const auto& v : votes) {
         if (v.second < 3) continue;
         if (touches[static_cast<std::size_t>(v.first)] != 0 ||
@@ -766,7 +766,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     m2.found = false;
     m2.reason = Reason::None;
     m2 = attempt(PortableVision::kLeakRetry * threshold, m2);
-    if (m2.found && !m2.truncated && m2.area_px < first.area_px) return m2;
+    if (m2.found && !m2.truncated && m2.area_px < first.area_px && !is_spot_core(spot, m2.long_px)) return m2;
     kept = attempt(threshold, m);
   }
   // the portable backend's attempt when the spot has no face and its region is far from convex
