@@ -309,10 +309,11 @@ LEAKED = [("Rubber 1", 0.50, 2860517787, "B"), ("Pen", 0.30, 1110773609, "LS")]
 @pytest.mark.parametrize("backend", ["portable", "opencv"])
 @pytest.mark.parametrize("name,distance,seed,grasp", LEAKED, ids=[x[0] for x in LEAKED])
 def test_a_face_leaked_into_the_texture_is_found_at_twice_the_threshold(backend, name, distance, seed, grasp):
-    # a 1 x 1.5 cm rubber at 0.50 m (about 18 x 13 px, most of them the spot's halo) and a 1 x 13 cm
-    # pen at 0.30 m on a gingham cloth: at the threshold the cloth's texture sets (about 75), the
-    # region under the spot was the cloth itself, 58 x 11 cm for the rubber and reaching the frame
-    # border; at twice that threshold the cloth's edges are gone and the object's own outline is not
+    # a 1 x 1.5 cm rubber at 0.50 m on a gingham cloth (about 18 x 13 px, most of them the spot's
+    # halo) and a 1 x 13 cm pen at 0.30 m on a wood-grain table: at the threshold the texture sets
+    # (about 75 and 80), the region under the spot was the table itself, reaching the frame
+    # border (58 x 11 cm for the rubber, 34 x 4 cm for the pen); at twice that threshold the
+    # texture's edges are gone and the object's own outline is not
     trial = _study_frames(name, distance, "textured", seed=seed, n=4)
     v = cvs.Vision(CAM, backend=backend)
     ms = [v.measure(f.image, f.truth.distance_m) for f in trial.frames]

@@ -1357,16 +1357,17 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
   }
   // Texture raised the threshold (its gradients set the median) and the region under the spot
   // reaches the frame border: the face leaked through the texture's edges into the table or the
-  // wall (a rubber on a gingham cloth, a pen on marble, whose few pixels are nearly all outline),
-  // or it is an object cut by the border (a tall bottle at 30 cm). Once more at kLeakRetry times
-  // the threshold, where the texture's edges fall below it and the object's own outline does
-  // not; kept when its region no longer reaches the border and is smaller (a cut object still
-  // reaches it: the first result stands, the mask with it). The smaller region may be no larger
-  // than the spot's halo: a target that small is what its outline says, where a region reaching
-  // the border is not; but not only the spot's bright core, which its own ring closes at any
-  // threshold (is_spot_core: the face of a cylinder on gingham is lost at twice the threshold). Not on a plain ground (the threshold at its floor): there a region
-  // reaching the border is an object cut by it or joined to its neighbours, and the retry took
-  // part of one for the whole (a glue stick in clutter, 6.4 cm long of 9).
+  // wall (a rubber on a gingham cloth, a pen on a wood-grain table, whose few pixels are nearly
+  // all outline), or it is an object cut by the border (a tall bottle at 30 cm). Once more at
+  // kLeakRetry times the threshold, where the texture's edges fall below it and the object's own
+  // outline does not; kept when its region no longer reaches the border and is smaller (a cut
+  // object still reaches it: the first result stands, the mask with it). The smaller region may
+  // be no larger than the spot's halo: a target that small is what its outline says, where a
+  // region reaching the border is not; but not only the spot's bright core, which its own ring
+  // closes at any threshold (is_spot_core: the face of a cylinder on gingham is lost at twice the
+  // threshold). Not on a plain ground (the threshold at its floor): there a region reaching the
+  // border is an object cut by it or joined to its neighbours, and the retry took part of one for
+  // the whole (a glue stick in clutter, 6.4 cm long of 9).
   if (spot.found && m.found && m.truncated && threshold > cfg_.edge_threshold_min) {
     Measurement m2 = m;
     m2.found = false;
