@@ -347,3 +347,58 @@ def test_a_narrow_face_split_in_two_by_the_halo_is_one_face(backend, threshold):
     assert m.found and m.seed_source == "laser" and m.edge_threshold == threshold
     assert m.short_m == pytest.approx(frame["short_m"], rel=0.10)
     assert m.long_m == pytest.approx(frame["long_m"], rel=0.05)
+
+
+# plain-ground clutter whose region holds the target's neighbours though its outline is nearly
+# convex (solidity 0.85 to 0.95, where merged_region says nothing): the target's parts are right,
+# the region is half as wide again or reaches far above them (study seeds, held-out set)
+# - an apple 7 cm at 0.50 m, a pen lying beside it and a ball beyond the pen (the region 21 cm wide);
+# - a spray can 6 x 12 cm at 0.50 m, a box standing behind it and to its left (11 cm wide);
+# - a pen box 3 x 16 cm lying at 0.50 m before two cans standing behind it (9 cm tall).
+OVERGROWN = [("Apple", 0.50, 2884092223, "TM"), ("Spray can", 0.50, 91491614, "PS"),
+             ("Pen box 1", 0.50, 2475791224, "LM")]
+
+
+@pytest.mark.parametrize("backend", ["portable", "opencv"])
+@pytest.mark.parametrize("name,distance,seed,grasp", OVERGROWN, ids=[x[0] for x in OVERGROWN])
+def test_neighbours_joined_through_the_edge_band_are_cut_off_on_a_plain_ground(backend, name, distance, seed,
+                                                                               grasp):
+    trial = _study_frames(name, distance, "clutter", seed=seed, n=4)
+    v = cvs.Vision(CAM, backend=backend)
+    for f in trial.frames:
+        m = v.measure(f.image, f.truth.distance_m)
+        assert m.found and m.seed_source == "laser"
+        assert m.edge_threshold == v.config.vision.edge_threshold_min  # a plain ground
+        assert m.short_m == pytest.approx(f.truth.silhouette_short_m, rel=0.10)
+        assert m.long_m == pytest.approx(f.truth.silhouette_long_m, rel=0.10)
+    d = v.estimate([f.image for f in trial.frames], [f.truth.distance_m for f in trial.frames])
+    assert str(d.grasp) == grasp
+
+
+@pytest.mark.parametrize("backend", ["portable", "opencv"])
+def test_a_box_seen_on_its_corner_keeps_both_side_panels(backend):
+    # the light bulb box 5.4 x 6.3 cm at 0.30 m on a plain table, turned so that three panels face
+    # the camera: the spot on the middle one, each side panel alone leaves the parts' union far
+    # from convex (its own top face, or the middle panel's corner, missing) and joins with its top
+    # face as a pair; without them the region, three panels wide, looks overgrown and the box
+    # came out 1.5 cm wide
+    trial = _study_frames("Light bulb box", 0.30, "plain", seed=1306250303, n=4)
+    v = cvs.Vision(CAM, backend=backend)
+    for f in trial.frames:
+        m = v.measure(f.image, f.truth.distance_m)
+        assert m.found and m.seed_source == "laser"
+        assert m.short_m == pytest.approx(f.truth.silhouette_short_m, rel=0.10)
+        assert m.long_m == pytest.approx(f.truth.silhouette_long_m, rel=0.10)
+
+
+@pytest.mark.parametrize("backend", ["portable", "opencv"])
+def test_a_jar_keeps_its_lid_when_the_lid_is_close_above_it(backend):
+    # a jam jar 6.7 x 8.9 cm at 0.30 m on a textured table: its lid, 11 px above the shoulder,
+    # lies within the rows the parts' union tolerates, so it was taken for a part beside the jar
+    # and left out by solidity (0.875); centred above the union it is the jar's own (7.8 cm tall)
+    trial = _study_frames("Jam jar", 0.30, "textured", seed=2450374684, n=4)
+    v = cvs.Vision(CAM, backend=backend)
+    ms = [v.measure(f.image, f.truth.distance_m) for f in trial.frames]
+    assert all(m.found and m.seed_source == "laser" for m in ms)
+    for m, f in zip(ms, trial.frames):
+        assert m.long_m == pytest.approx(f.truth.silhouette_long_m, rel=0.08)

@@ -6,14 +6,18 @@
 // touch the face under the spot: a part joins while the union stays nearly convex (its solidity,
 // area over convex-hull area, at least `min_solidity`) and the part lies within the union's
 // columns or its rows; a part above or below the union and centred on it (within 12 % of its
-// width) joins however narrow it is, as a bottle's neck and cap do. Another object seen beside
-// or behind the target makes an L or a step, or overhangs the target's corner, which a single
-// object's parts do not; a shadow, a cap or a label band keeps the outline convex. The union is
-// kept as one span per row, from which the foreground is cut down to the target (the edge bands
-// between and around the parts included). A part that touches the union but could not join it
-// (it overhangs the union both ways, or the union with it is far from convex) and is large next
-// to the union is another object's face: the region holds more than the target even when its
-// outline is convex (a box standing flush beside a cup, a pen box lying against another).
+// width) joins however narrow it is, as a bottle's neck and cap do; two parts that touch each
+// other and fail alone join as a pair when together they keep the union convex (a box's side
+// panel and its top face). Another object seen beside or behind the target makes an L or a
+// step, or overhangs the target's corner, which a single object's parts do not; a shadow, a cap
+// or a label band keeps the outline convex. The union is kept as one span per row, from which
+// the foreground is cut down to the target (the edge bands between and around the parts
+// included). A part that touches the union but could not join it (it overhangs the union both
+// ways, or the union with it is far from convex) and is large next to the union is another
+// object's face: the region holds more than the target even when its outline is convex (a box
+// standing flush beside a cup, a pen box lying against another). So does, on a plain ground, a
+// region far wider than the union or reaching far above it (overgrown_region: the neighbours
+// beside or behind, joined through the edge band between them).
 // On a textured ground (more candidate parts than the budget) the candidates are those nearest
 // the face, and a part that widens the union must span a tenth of the side it joins, so that the
 // texture's cells do not creep in one by one.
@@ -32,6 +36,10 @@ constexpr double kTextureRegionFraction = 0.25; ///< ... unless its region cover
 constexpr double kForeignSolidity = 0.85; ///< a touching part that left the union less convex than this ...
 constexpr double kForeignFraction = 0.25; ///< ... and has this fraction of the union's area is another object's
 constexpr int kMinPartExtentPct = 10;     ///< a part that widens the union spans this % of its side (not a texture cell)
+constexpr float kPairMinSolidity = 0.5f;  ///< a part that failed alone at this solidity or more may join with another
+constexpr int kMaxPairCandidates = 16;    ///< near misses tried in pairs
+constexpr double kOvergrownRatio = 1.5;   ///< a region this many times the parts' height or width (band included) ...
+constexpr double kOvergrownSolidity = 0.95; ///< ... and less convex than this holds more than the target (plain ground)
 
 struct Span {
   std::int16_t x0, x1;  ///< x0 > x1: no pixel in the row
@@ -53,6 +61,7 @@ struct PartsGrown {
   int joined;
   std::int32_t foreign_area;
   std::int32_t union_area;  ///< pixels of the face and the parts joined to it
+  int x0 = 0, y0 = 0, x1 = -1, y1 = -1;  ///< the union's bounding box (x1 < x0: none)
 };
 
 inline bool span_empty(const Span& s) { return s.x0 > s.x1; }
@@ -89,6 +98,32 @@ inline bool merged_region(bool border_from_enclosed, double solidity, long area,
   if (static_cast<double>(face_area) < kMinFaceFraction * static_cast<double>(area))
     return static_cast<double>(area) > kTextureRegionFraction * static_cast<double>(frame_area);
   return solidity < kMergedSolidity;
+}
+
+/// Whether the region under the seed holds more than the target although its outline is nearly
+/// convex (merged_region did not say so): on a plain ground (`plain_ground`: the threshold at its
+/// floor), a region (`area` px, less convex than kOvergrownSolidity, box columns rx0..rx1 and top
+/// row ry0) kOvergrownRatio times the width of the parts' union `g` (grow_parts), its edge band
+/// included, or reaching above it by more than kOvergrownRatio - 1 times its height. That is the
+/// target's neighbours joined to it through the edge band between them: an apple and the pen and
+/// ball beside it, a cup and the bottle beside it, the cans standing behind a pen box. Not what
+/// reaches above the union centred on it and within its columns (columns ax0..ax1 of the
+/// region's rows above the union's band; ax1 < ax0: none): that is the target's own top, a jar's
+/// shoulder and lid whose halves the spot's halo cut apart. Nor a region reaching below the
+/// union: the target's own lower part or its shadow (a ball whose shaded half is a part of its
+/// own, out of reach of the lit one). On a textured ground the region holds the texture the
+/// band joined (a pen on marble, 8 rows of it below), and the union may lack a part that
+/// texture's edges cut off (the pen's cap): there the region stands.
+inline bool overgrown_region(bool plain_ground, double solidity, long area, int rx0, int ry0, int rx1, int ax0,
+                             int ax1, const PartsGrown& g) {
+  if (!plain_ground || !(solidity < kOvergrownSolidity) || g.x1 < g.x0) return false;
+  if (static_cast<double>(g.union_area) < kMinFaceFraction * static_cast<double>(area)) return false;
+  const int uw = g.x1 - g.x0 + 1 + 2 * kPartBandPx, uh = g.y1 - g.y0 + 1 + 2 * kPartBandPx;
+  if (rx1 - rx0 + 1 > kOvergrownRatio * uw) return true;
+  if ((g.y0 - kPartBandPx) - ry0 <= (kOvergrownRatio - 1.0) * uh || ax1 < ax0) return false;
+  const int tc = (g.x1 - g.x0 + 1) * 3 / 25 > 4 ? (g.x1 - g.x0 + 1) * 3 / 25 : 4;
+  const int dc = (ax0 + ax1) - (g.x0 + g.x1);
+  return !((dc < 0 ? -dc : dc) <= 2 * tc && ax0 >= g.x0 - tc && ax1 <= g.x1 + tc);
 }
 
 /// Whether a region of `area` px fills less than kSparseFill of its S x L box (`short_px` x
@@ -240,71 +275,118 @@ PartsGrown grow_parts(const Run* runs, int n_runs, int h, std::int32_t seed, Eli
   }
   unmark();  // reset the slots
   int joined = 0;
-  for (int pass = 0; pass < 8; ++pass) {
-    bool grew = false;
-    for (int k = 0; k < n_stats; ++k) {
-      PartStat& st = stats[k];
-      if (st.taken) continue;
-      bool centred = false;
-      if (st.x1 < ux0 - adj || st.x0 > ux1 + adj || st.y1 < uy0 - adj || st.y0 > uy1 + adj) continue;
-      // A part lies within the union's columns (a cap, a label band, a top face above or below) or
-      // within its rows (the sides of a box beside a stripe); a part that overhangs both ways is
-      // another object behind the target, seen past its corner.
-      {
-        const int tx = (ux1 - ux0 + 1) * 3 / 20 > 6 ? (ux1 - ux0 + 1) * 3 / 20 : 6;
-        const int ty = (uy1 - uy0 + 1) * 3 / 20 > 6 ? (uy1 - uy0 + 1) * 3 / 20 : 6;
-        const bool in_cols = st.x0 >= ux0 - tx && st.x1 <= ux1 + tx;
-        const bool in_rows = st.y0 >= uy0 - ty && st.y1 <= uy1 + ty;
-        if (!in_cols && !in_rows) continue;
-        // a part above or below the union and centred on it (a neck, a lid, a cap on a bottle):
-        // the object's own, however much narrower (a bottle's outline is far from convex)
-        const int tc = (ux1 - ux0 + 1) * 3 / 25 > 4 ? (ux1 - ux0 + 1) * 3 / 25 : 4;
-        const int dc = (st.x0 + st.x1) - (ux0 + ux1);
-        // (a part at least 15 % of the union's width: a speck of noise in the band above is none)
-        const int tw = (ux1 - ux0 + 1) * 3 / 20 > 4 ? (ux1 - ux0 + 1) * 3 / 20 : 4;
-        centred = in_cols && !in_rows && (st.y1 < uy0 || st.y0 > uy1) && (dc < 0 ? -dc : dc) <= 2 * tc &&
-                  st.x1 - st.x0 + 1 >= tw;
-      }
-      // Among the cells of a textured wall or tablecloth (more candidates than the budget), a part
-      // that widens the union spans a good part of the side it joins: a band or a top face above
-      // or below spans the union's width, a side face or a cap beside it its height. The cells
-      // beside the target do not, and would otherwise creep in one by one, each keeping the union
-      // convex. (A centred part above or below is the object's own however narrow; a part within
-      // the union's box widens nothing. On a plain ground the few small parts at the outline are
-      // the object's own -- the studs on a Lego brick -- and join by solidity alone.)
-      if (crowded && !centred) {
-        const bool grows_x = st.x0 < ux0 || st.x1 > ux1, grows_y = st.y0 < uy0 || st.y1 > uy1;
-        const bool wide = 100 * (st.x1 - st.x0 + 1) >= kMinPartExtentPct * (ux1 - ux0 + 1);
-        const bool tall = 100 * (st.y1 - st.y0 + 1) >= kMinPartExtentPct * (uy1 - uy0 + 1);
-        if (grows_x && grows_y ? !(wide || tall) : (grows_x && !tall) || (grows_y && !wide)) continue;
-      }
-      if (!touches_union(runs, st, u, h, adj)) continue;
-      const int y0 = st.y0 < uy0 ? st.y0 : uy0, y1 = st.y1 > uy1 ? st.y1 : uy1;
-      for (int y = y0; y <= y1; ++y) tmp[y] = u[y];
-      for (int i = st.first_run; i <= st.last_run; ++i) {
-        const Run& r = runs[i];
-        if (r.parent != st.part) continue;
-        Span& s = tmp[r.y];
-        if (span_empty(s)) s = Span{r.x0, r.x1};
-        else { if (r.x0 < s.x0) s.x0 = r.x0; if (r.x1 > s.x1) s.x1 = r.x1; }
-      }
-      if (!centred) {
-        const double sol = span_solidity(tmp, y0, y1, pts);
-        if (sol > st.solidity) st.solidity = static_cast<float>(sol);
-        if (sol < min_solidity) continue;
-      }
-      for (int y = y0; y <= y1; ++y) u[y] = tmp[y];
-      uy0 = y0;
-      uy1 = y1;
-      if (st.x0 < ux0) ux0 = st.x0;
-      if (st.x1 > ux1) ux1 = st.x1;
-      st.taken = true;
-      for (int i = st.first_run; i <= st.last_run; ++i)
-        if (runs[i].parent == st.part) union_area += runs[i].x1 - runs[i].x0 + 1;
-      ++joined;
-      grew = true;
+  // the trial union: the union with a part's runs added, in tmp over rows [y0, y1]
+  auto add_part = [&](const PartStat& st) {
+    for (int i = st.first_run; i <= st.last_run; ++i) {
+      const Run& r = runs[i];
+      if (r.parent != st.part) continue;
+      Span& s = tmp[r.y];
+      if (span_empty(s)) s = Span{r.x0, r.x1};
+      else { if (r.x0 < s.x0) s.x0 = r.x0; if (r.x1 > s.x1) s.x1 = r.x1; }
     }
-    if (!grew) break;
+  };
+  auto take = [&](PartStat& st) {  // (its rows already in u)
+    if (st.x0 < ux0) ux0 = st.x0;
+    if (st.x1 > ux1) ux1 = st.x1;
+    if (st.y0 < uy0) uy0 = st.y0;
+    if (st.y1 > uy1) uy1 = st.y1;
+    st.taken = true;
+    for (int i = st.first_run; i <= st.last_run; ++i)
+      if (runs[i].parent == st.part) union_area += runs[i].x1 - runs[i].x0 + 1;
+    ++joined;
+  };
+  auto grow_greedy = [&]() {
+    for (int pass = 0; pass < 8; ++pass) {
+      bool grew = false;
+      for (int k = 0; k < n_stats; ++k) {
+        PartStat& st = stats[k];
+        if (st.taken) continue;
+        bool centred = false;
+        if (st.x1 < ux0 - adj || st.x0 > ux1 + adj || st.y1 < uy0 - adj || st.y0 > uy1 + adj) continue;
+        // A part lies within the union's columns (a cap, a label band, a top face above or below) or
+        // within its rows (the sides of a box beside a stripe); a part that overhangs both ways is
+        // another object behind the target, seen past its corner.
+        {
+          const int tx = (ux1 - ux0 + 1) * 3 / 20 > 6 ? (ux1 - ux0 + 1) * 3 / 20 : 6;
+          const int ty = (uy1 - uy0 + 1) * 3 / 20 > 6 ? (uy1 - uy0 + 1) * 3 / 20 : 6;
+          const bool in_cols = st.x0 >= ux0 - tx && st.x1 <= ux1 + tx;
+          const bool in_rows = st.y0 >= uy0 - ty && st.y1 <= uy1 + ty;
+          if (!in_cols && !in_rows) continue;
+          // a part above or below the union and centred on it (a neck, a lid, a cap on a bottle):
+          // the object's own, however much narrower (a bottle's outline is far from convex), also
+          // when it is short enough to lie within the union's rows (the lid of a jar at 30 cm)
+          const int tc = (ux1 - ux0 + 1) * 3 / 25 > 4 ? (ux1 - ux0 + 1) * 3 / 25 : 4;
+          const int dc = (st.x0 + st.x1) - (ux0 + ux1);
+          // (a part at least 15 % of the union's width: a speck of noise in the band above is none)
+          const int tw = (ux1 - ux0 + 1) * 3 / 20 > 4 ? (ux1 - ux0 + 1) * 3 / 20 : 4;
+          centred = in_cols && (st.y1 < uy0 || st.y0 > uy1) && (dc < 0 ? -dc : dc) <= 2 * tc &&
+                    st.x1 - st.x0 + 1 >= tw;
+        }
+        // Among the cells of a textured wall or tablecloth (more candidates than the budget), a part
+        // that widens the union spans a good part of the side it joins: a band or a top face above
+        // or below spans the union's width, a side face or a cap beside it its height. The cells
+        // beside the target do not, and would otherwise creep in one by one, each keeping the union
+        // convex. (A centred part above or below is the object's own however narrow; a part within
+        // the union's box widens nothing. On a plain ground the few small parts at the outline are
+        // the object's own -- the studs on a Lego brick -- and join by solidity alone.)
+        if (crowded && !centred) {
+          const bool grows_x = st.x0 < ux0 || st.x1 > ux1, grows_y = st.y0 < uy0 || st.y1 > uy1;
+          const bool wide = 100 * (st.x1 - st.x0 + 1) >= kMinPartExtentPct * (ux1 - ux0 + 1);
+          const bool tall = 100 * (st.y1 - st.y0 + 1) >= kMinPartExtentPct * (uy1 - uy0 + 1);
+          if (grows_x && grows_y ? !(wide || tall) : (grows_x && !tall) || (grows_y && !wide)) continue;
+        }
+        if (!touches_union(runs, st, u, h, adj)) continue;
+        const int y0 = st.y0 < uy0 ? st.y0 : uy0, y1 = st.y1 > uy1 ? st.y1 : uy1;
+        for (int y = y0; y <= y1; ++y) tmp[y] = u[y];
+        add_part(st);
+        if (!centred) {
+          const double sol = span_solidity(tmp, y0, y1, pts);
+          if (sol > st.solidity) st.solidity = static_cast<float>(sol);
+          if (sol < min_solidity) continue;
+        }
+        for (int y = y0; y <= y1; ++y) u[y] = tmp[y];
+        take(st);
+        grew = true;
+      }
+      if (!grew) break;
+    }
+  };
+  // Two parts that each failed to keep the union convex but do so together: the two side panels
+  // of a box seen on its corner (each alone leaves a notch at the top where the other's top face
+  // is missing). Tried among the near misses touching the union that touch each other, not among
+  // a texture's cells (more candidates than the budget: two together would let the texture
+  // creep in); the greedy passes go on from the larger union.
+  auto join_pair = [&]() {
+    int cand[kMaxPairCandidates];
+    int n_cand = 0;
+    for (int k = 0; k < n_stats && n_cand < kMaxPairCandidates; ++k) {
+      const PartStat& st = stats[k];
+      if (!st.taken && st.solidity >= kPairMinSolidity && touches_union(runs, st, u, h, adj)) cand[n_cand++] = k;
+    }
+    bool paired = false;
+    for (int a = 0; a < n_cand && !paired; ++a) {
+      for (int b = a + 1; b < n_cand && !paired; ++b) {
+        PartStat& sa = stats[cand[a]];
+        PartStat& sb = stats[cand[b]];
+        if (sb.x0 > sa.x1 + adj || sa.x0 > sb.x1 + adj || sb.y0 > sa.y1 + adj || sa.y0 > sb.y1 + adj) continue;
+        int y0 = sa.y0 < uy0 ? sa.y0 : uy0, y1 = sa.y1 > uy1 ? sa.y1 : uy1;
+        if (sb.y0 < y0) y0 = sb.y0;
+        if (sb.y1 > y1) y1 = sb.y1;
+        for (int y = y0; y <= y1; ++y) tmp[y] = u[y];
+        add_part(sa);
+        add_part(sb);
+        if (span_solidity(tmp, y0, y1, pts) < min_solidity) continue;
+        for (int y = y0; y <= y1; ++y) u[y] = tmp[y];
+        take(sa);
+        take(sb);
+        paired = true;
+      }
+    }
+    return paired;
+  };
+  for (;;) {
+    grow_greedy();
+    if (crowded || !join_pair()) break;
   }
   // another object's face: touching the union, never within min_solidity of joining it
   std::int32_t foreign = 0;
@@ -318,7 +400,7 @@ PartsGrown grow_parts(const Run* runs, int n_runs, int h, std::int32_t seed, Eli
       if (runs[i].parent == st.part) area += runs[i].x1 - runs[i].x0 + 1;
     if (area > foreign) foreign = area;
   }
-  return PartsGrown{joined, foreign, union_area};
+  return PartsGrown{joined, foreign, union_area, ux0, uy0, ux1, uy1};
 }
 
 }  // namespace cvs::detail

@@ -699,6 +699,8 @@ bool PortableVision::label_background(const ImageView& f, const LaserSpot& spot,
   auto* u = static_cast<detail::Span*>(parts_u_);
   grouped_ = cfg_.part_grouping && seed_root >= 0 && (runs_[seed_root].sides == 0 || seed_root == keep);
   foreign_area_ = union_area_ = 0;
+  union_x0_ = union_y0_ = 0;
+  union_x1_ = union_y1_ = -1;
   if (grouped_) {
     const detail::PartsGrown g = detail::grow_parts(
         runs_, n_runs_, h, seed_root, [&](std::int32_t p) { return runs_[p].sides == 0 && p != keep; },
@@ -708,6 +710,10 @@ bool PortableVision::label_background(const ImageView& f, const LaserSpot& spot,
         kPartAdjacencyPx);
     foreign_area_ = g.foreign_area;
     union_area_ = g.union_area;
+    union_x0_ = g.x0;
+    union_y0_ = g.y0;
+    union_x1_ = g.x1;
+    union_y1_ = g.y1;
   }
   // foreground = all pixels minus the background regions, then opened
   for (int y = 0; y < h; ++y) {
@@ -810,14 +816,33 @@ void PortableVision::restrict_to_parts(int w, int h) noexcept {
 
 /// The region is not one object: its outline is far from convex (another object beside or behind
 /// the target makes an L or a step), or it reaches the frame border while the face under the seed
-/// does not (texture cells joined up to the border).
+/// does not (texture cells joined up to the border), or on a plain ground it is far larger than
+/// the target's parts (detail::overgrown_region).
 bool PortableVision::looks_merged(std::int32_t root, int w, int h) noexcept {
   long area = 0;
   bool border = false;
   const double solidity = region_solidity(root, w, h, area, border);
   if (solidity < 0.0) return false;
-  return detail::merged_region(border && seed_enclosed_, solidity, area, seed_area_, union_area_, foreign_area_,
-                               static_cast<long>(w) * h);
+  if (detail::merged_region(border && seed_enclosed_, solidity, area, seed_area_, union_area_, foreign_area_,
+                            static_cast<long>(w) * h))
+    return true;
+  // the region's columns and top row, and its columns above the parts' band
+  int x0 = w, x1 = -1, y0 = h, ax0 = w, ax1 = -1;
+  for (std::int32_t i = 0; i < n_runs_; ++i) {
+    const Run& r = runs_[i];
+    if (r.parent != root) continue;
+    x0 = std::min(x0, static_cast<int>(r.x0));
+    x1 = std::max(x1, static_cast<int>(r.x1));
+    y0 = std::min(y0, static_cast<int>(r.y));
+    if (r.y < union_y0_ - detail::kPartBandPx) {
+      ax0 = std::min(ax0, static_cast<int>(r.x0));
+      ax1 = std::max(ax1, static_cast<int>(r.x1));
+    }
+  }
+  return detail::overgrown_region(plain_ground_, solidity, area, x0, y0, x1, ax0, ax1,
+                                  detail::PartsGrown{0, static_cast<std::int32_t>(foreign_area_),
+                                                     static_cast<std::int32_t>(union_area_), union_x0_, union_y0_,
+                                                     union_x1_, union_y1_});
 }
 
 double PortableVision::region_solidity(std::int32_t root, int w, int h, long& area, bool& border) noexcept {
@@ -1420,6 +1445,7 @@ void PortableVision::attempt(const ImageView& f, const LaserSpot& spot, float th
   seed_enclosed_ = false;
   seed_area_ = 0;
   m.edge_threshold = threshold;
+  plain_ground_ = threshold <= cfg_.edge_threshold_min;
   edge_map(f, threshold);
   stage_mark(3);
   const bool background_ok = label_background(f, spot, m.seed_x, m.seed_y);

@@ -373,6 +373,72 @@ TEST_CASE("parts: the budget goes to the parts nearest the face; texture cells b
   CHECK(grow(brick, 300, 8, 2).joined == 0);  // (crowded: the budget of 2 is exceeded)
 }
 
+TEST_CASE("parts: a side panel and its top face join as a pair; a short lid centred above joins") {
+  // a box seen on its corner: the face under the laser (part 1) is the middle panel; the left
+  // panel (part 3) and its top face (part 2) each leave the union far from convex alone (the
+  // face's top-left corner, or the panel's, is missing) and close it together
+  std::vector<PartRun> runs;
+  add_rect(runs, 1, 100, 139, 100, 199);
+  add_rect(runs, 2, 60, 99, 100, 139);
+  add_rect(runs, 3, 60, 99, 146, 199);
+  cvs::detail::PartsGrown g = grow(runs, 300);
+  CHECK(g.joined == 2);
+  CHECK(g.union_area == 40 * 100 + 40 * 40 + 40 * 54);
+  CHECK(g.x0 == 60);
+  CHECK(g.x1 == 139);
+  CHECK(g.y0 == 100);
+  CHECK(g.y1 == 199);
+  // not among a texture's cells (more candidates than the budget): neither joins
+  g = grow(runs, 300, 8, 1);
+  CHECK(g.joined == 0);
+  CHECK(g.x0 == 100);
+  // two pieces that do not touch each other are no pair (the panel beside, a cell of the wall
+  // above the other corner)
+  std::vector<PartRun> apart;
+  add_rect(apart, 1, 100, 139, 100, 199);
+  add_rect(apart, 2, 140, 179, 70, 109);
+  add_rect(apart, 3, 60, 99, 146, 199);
+  CHECK(grow(apart, 300).joined == 0);
+  // a jar: the face is its body and narrow neck, the lid centred above them so close that it
+  // lies within the union's rows; it is the jar's own, though the union with it is far from
+  // convex (0.89: the lid overhangs the neck)
+  std::vector<PartRun> jar;
+  add_rect(jar, 1, 60, 179, 130, 279);
+  add_rect(jar, 1, 110, 129, 100, 129);
+  add_rect(jar, 2, 100, 139, 88, 97);
+  g = grow(jar, 300);
+  CHECK(g.joined == 1);
+  CHECK(g.y0 == 88);
+}
+
+TEST_CASE("parts: a region far larger than its parts on a plain ground holds the neighbours") {
+  // an apple's parts, 80 x 80 px at (100, 100); edge band included, 88 x 88
+  const cvs::detail::PartsGrown apple{2, 0, 5000, 100, 100, 179, 179};
+  // the region 200 px wide (a pen and a ball beside it), nearly convex: more than the apple
+  CHECK(cvs::detail::overgrown_region(true, 0.92, 12000, 40, 96, 239, 40, 239, apple));
+  // within 1.5 times the parts and their band: the target (its outline's band, a shadow)
+  CHECK_FALSE(cvs::detail::overgrown_region(true, 0.92, 9000, 70, 96, 201, 70, 201, apple));
+  // reaching 50 px above the parts' band (a bottle standing behind, to the right): more than the
+  // apple ...
+  CHECK(cvs::detail::overgrown_region(true, 0.92, 12000, 96, 46, 183, 150, 183, apple));
+  // ... but not 40 px, nor any way below them (a ball's shaded half, out of reach of its lit one)
+  CHECK_FALSE(cvs::detail::overgrown_region(true, 0.92, 12000, 96, 56, 183, 150, 183, apple));
+  CHECK_FALSE(cvs::detail::overgrown_region(true, 0.92, 12000, 96, 96, 183, 1, 0, apple));
+  // nor what reaches above them centred on them and within their columns: the target's own top
+  // (a jar's shoulder and lid, cut off from its body by the spot's halo)
+  CHECK_FALSE(cvs::detail::overgrown_region(true, 0.92, 12000, 96, 46, 183, 115, 164, apple));
+  CHECK(cvs::detail::overgrown_region(true, 0.92, 12000, 96, 46, 183, 130, 179, apple));  // off-centre
+  CHECK(cvs::detail::overgrown_region(true, 0.92, 12000, 90, 46, 189, 90, 189, apple));   // wider
+  // on a textured ground the region holds the texture and stands; so does a convex region
+  CHECK_FALSE(cvs::detail::overgrown_region(false, 0.92, 12000, 40, 96, 239, 40, 239, apple));
+  CHECK_FALSE(cvs::detail::overgrown_region(true, 0.96, 12000, 40, 96, 239, 40, 239, apple));
+  // nor around parts too small to be the target (3 % of the region), nor no parts at all
+  const cvs::detail::PartsGrown speck{0, 0, 360, 100, 100, 119, 119};
+  CHECK_FALSE(cvs::detail::overgrown_region(true, 0.92, 12000, 40, 96, 239, 40, 239, speck));
+  const cvs::detail::PartsGrown none{0, 0, 0};
+  CHECK_FALSE(cvs::detail::overgrown_region(true, 0.92, 12000, 40, 96, 239, 40, 239, none));
+}
+
 TEST_CASE("middle width: a patch joined beside a cup's upper half does not widen its middle") {
   // rows 200..380: a cup 126 px wide, with a patch of the wall joined beside rows 200..295
   auto cup = [](int y) { return y < 200 || y > 380 ? 0.0f : (y <= 295 ? 146.0f : 126.0f); };

@@ -272,7 +272,9 @@ class PortableVision final : public VisionEngine {
   bool seed_enclosed_ = false;        // the region under the seed reaches no frame border
   long seed_area_ = 0;                // its pixels
   long foreign_area_ = 0;             // the largest other object's face touching the parts (grow_parts)
-  long union_area_ = 0;               // the face and the parts joined to it
+  long union_area_ = 0;               // the face and the parts joined to it ...
+  int union_x0_ = 0, union_y0_ = 0, union_x1_ = -1, union_y1_ = -1;  // ... and their bounding box
+  bool plain_ground_ = false;         // this attempt's threshold is at its floor (edge_threshold_min)
   void* parts_u_ = nullptr;           // the target's parts: union span per row (detail::Span) ...
   void* parts_tmp_ = nullptr;         // ... a trial union
   void* hull_pts_ = nullptr;          // convex hull points (detail::HullPt)
