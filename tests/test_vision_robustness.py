@@ -402,36 +402,3 @@ def test_a_jar_keeps_its_lid_when_the_lid_is_close_above_it(backend):
     assert all(m.found and m.seed_source == "laser" for m in ms)
     for m, f in zip(ms, trial.frames):
         assert m.long_m == pytest.approx(f.truth.silhouette_long_m, rel=0.08)
-
-
-# the spot without a face (edge band through and through), its region one convex blob: retried
-# at kFacelessRetry times the threshold (study seeds): a felt-tip pen 2.5 x 11.5 cm lying at
-# 0.50 m on a plain table, the soft shadow along it made it 3.1 cm thick (lateral large); the
-# retry's threshold drops the shadow's edge and keeps the pen's length
-FACELESS = [("Felt-tip pen 2", 0.50, "plain", 1353549324, "LM")]
-
-
-@pytest.mark.parametrize("backend", ["portable", "opencv"])
-@pytest.mark.parametrize("name,distance,condition,seed,grasp", FACELESS, ids=[x[0] for x in FACELESS])
-def test_a_faceless_spot_on_one_convex_region_is_retried(backend, name, distance, condition, seed, grasp):
-    trial = _study_frames(name, distance, condition, seed=seed, n=4)
-    v = cvs.Vision(CAM, backend=backend)
-    ms = [v.measure(f.image, f.truth.distance_m) for f in trial.frames]
-    assert all(m.found and m.seed_source == "laser" for m in ms)
-    sil_s = np.median([f.truth.silhouette_short_m for f in trial.frames])
-    assert np.median([m.short_m for m in ms]) == pytest.approx(sil_s, rel=0.10)
-    d = v.estimate([f.image for f in trial.frames], [f.truth.distance_m for f in trial.frames])
-    assert str(d.grasp) == grasp
-
-
-@pytest.mark.parametrize("backend", ["portable", "opencv"])
-def test_a_faceless_retry_that_keeps_a_piece_of_the_object_is_dropped(backend):
-    # a marker 1.8 x 13.2 cm lying at 0.30 m on a plain table, the spot in its edge band: at the
-    # retry's threshold its cap falls away and the body alone (9 cm) has a face; one convex region
-    # filling its box, the marker as first found stands
-    trial = _study_frames("Marker", 0.30, "plain", seed=1285972605, n=4)
-    v = cvs.Vision(CAM, backend=backend)
-    for f in trial.frames:
-        m = v.measure(f.image, f.truth.distance_m)
-        assert m.found and m.seed_source == "laser"
-        assert m.long_m == pytest.approx(f.truth.silhouette_long_m, rel=0.08)

@@ -126,22 +126,13 @@ inline bool overgrown_region(bool plain_ground, double solidity, long area, int 
   return !((dc < 0 ? -dc : dc) <= 2 * tc && ax0 >= g.x0 - tc && ax1 <= g.x1 + tc);
 }
 
-/// Whether the attempt at kFacelessRetry times the threshold, made when the spot had no face and
-/// that gave it one, is kept over the first: when the first region (`area` px, `solidity`,
-/// `short_px` x `long_px`) looked like more than one object -- less convex than kMergedSolidity,
-/// or filling less than kFacelessFill of its S x L box (an L, a T, a step: the very small bottle
-/// and the can beside it) -- or when the retry keeps the long extent (`retry_long_px`) within
-/// kFacelessKeepLong of the first: then it took off what is not the object (the soft shadow along
-/// a lying pen that widened it by a fifth, the haze around a matchbox) and not a part of it. A
-/// region that is one convex object filling its box and the retry only a piece of it is the
-/// target as it was (a marker at 30 cm whose cap the retry's threshold cut off: 9 cm of 14).
-constexpr double kFacelessFill = 1.0;
-constexpr float kFacelessKeepLong = 0.85f;
-inline bool faceless_retry_kept(double solidity, long area, float short_px, float long_px, float retry_long_px) {
-  if (solidity >= 0.0 && solidity < kMergedSolidity) return true;
-  if (static_cast<double>(area) < kFacelessFill * static_cast<double>(short_px) * static_cast<double>(long_px))
-    return true;
-  return retry_long_px >= kFacelessKeepLong * long_px;
+/// Whether a region of `area` px fills less than kSparseFill of its S x L box (`short_px` x
+/// `long_px`, the measured extents): an L, a T, a step -- more than one object -- rather than one
+/// object whose outline the spot's halo dents (a lying pen's region, band included, fills more than
+/// its box; a ball about pi / 4 of it).
+constexpr double kSparseFill = 0.7;
+inline bool sparse_in_box(long area, float short_px, float long_px) {
+  return static_cast<double>(area) < kSparseFill * static_cast<double>(short_px) * static_cast<double>(long_px);
 }
 
 /// Solidity of the union given as row spans over rows [y0, y1]: rows inside with no pixel (the

@@ -456,18 +456,13 @@ TEST_CASE("middle width: a patch joined beside a cup's upper half does not widen
   CHECK(cvs::middle_width(200, 320, gap) == 50.0f);
 }
 
-TEST_CASE("faceless retry: kept over a region of more than one object, or when it keeps the long extent") {
-  // the first region far from convex (a ball with the bottle behind it): the retry's face is kept
-  CHECK(cvs::detail::faceless_retry_kept(0.80, 8000, 100.0f, 150.0f, 60.0f));
-  // convex but filling less than its box (a very small bottle and the can beside it, an L)
-  CHECK(cvs::detail::faceless_retry_kept(0.90, 12000, 100.0f, 150.0f, 60.0f));
-  // one convex object filling its box (a lying pen with its band, 12 x 140 px in an 8 x 140 box):
-  // kept when the retry keeps its length (it took off the shadow along it) ...
-  CHECK(cvs::detail::faceless_retry_kept(0.96, 12 * 140, 8.0f, 140.0f, 130.0f));
-  // ... not when it is a piece of it (a marker whose cap the retry cut off: 9 cm of 14)
-  CHECK_FALSE(cvs::detail::faceless_retry_kept(0.96, 12 * 140, 8.0f, 140.0f, 94.0f));
-  // (no solidity: the same by the fill and the length alone)
-  CHECK_FALSE(cvs::detail::faceless_retry_kept(-1.0, 12 * 140, 8.0f, 140.0f, 94.0f));
+TEST_CASE("sparse in its box: an L or a T of objects, not one object dented by the spot's halo") {
+  // a pen with its edge band, 12 x 140 px of region in a measured 8 x 140 box: fuller than the box
+  CHECK_FALSE(cvs::detail::sparse_in_box(12 * 140, 8.0f, 140.0f));
+  // a ball: pi / 4 of its box
+  CHECK_FALSE(cvs::detail::sparse_in_box(7854, 100.0f, 100.0f));
+  // a ball with a bottle behind it and a box beside it: 8000 px in a 100 x 150 box
+  CHECK(cvs::detail::sparse_in_box(8000, 100.0f, 150.0f));
 }
 
 TEST_CASE("parts: a neck centred above the body joins however narrow; a speck of noise does not") {
