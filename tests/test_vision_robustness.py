@@ -402,3 +402,21 @@ def test_a_jar_keeps_its_lid_when_the_lid_is_close_above_it(backend):
     assert all(m.found and m.seed_source == "laser" for m in ms)
     for m, f in zip(ms, trial.frames):
         assert m.long_m == pytest.approx(f.truth.silhouette_long_m, rel=0.08)
+
+
+@pytest.mark.parametrize("backend", ["portable", "opencv"])
+def test_a_faceless_spot_on_a_region_that_does_not_fill_its_box_is_retried(backend):
+    # a felt-tip pen 2.5 x 11.4 cm lying at 0.50 m before two bottles standing behind it (study
+    # seed): the spot is in the pen's edge band, and the fill joined the pen to the bottles, a
+    # convex region (14 x 20 cm) that fills 0.8 of its box. At 2.5 times the threshold the pen
+    # has a face of its own; its grey cap is lost there (8 of 11.4 cm), the lateral grasp is right
+    trial = _study_frames("Felt-tip pen 2", 0.50, "clutter", seed=645745431, n=4)
+    v = cvs.Vision(CAM, backend=backend)
+    for f in trial.frames:
+        m = v.measure(f.image, f.truth.distance_m)
+        assert m.found and m.seed_source == "laser"
+        assert m.edge_threshold == pytest.approx(2.5 * v.config.vision.edge_threshold_min, rel=0.05)
+        assert m.short_m < 1.1 * f.truth.silhouette_short_m
+        assert 0.6 * f.truth.silhouette_long_m < m.long_m < 1.1 * f.truth.silhouette_long_m
+    d = v.estimate([f.image for f in trial.frames], [f.truth.distance_m for f in trial.frames])
+    assert str(d.grasp) == "LM"

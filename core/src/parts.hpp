@@ -126,13 +126,17 @@ inline bool overgrown_region(bool plain_ground, double solidity, long area, int 
   return !((dc < 0 ? -dc : dc) <= 2 * tc && ax0 >= g.x0 - tc && ax1 <= g.x1 + tc);
 }
 
-/// Whether a region of `area` px fills less than kSparseFill of its S x L box (`short_px` x
-/// `long_px`, the measured extents): an L, a T, a step -- more than one object -- rather than one
-/// object whose outline the spot's halo dents (a lying pen's region, band included, fills more than
-/// its box; a ball about pi / 4 of it).
-constexpr double kSparseFill = 0.7;
-inline bool sparse_in_box(long area, float short_px, float long_px) {
-  return static_cast<double>(area) < kSparseFill * static_cast<double>(short_px) * static_cast<double>(long_px);
+/// Whether a region of `area` px under a faceless spot looks like more than one object: it fills
+/// less than kSeveralFill of its S x L box (`short_px` x `long_px`, the measured extents) -- an
+/// L, a T, a step: a ball and the bottle behind it, a very small bottle and the can beside it
+/// (0.88 of its box). One object fills its box or more with its edge band (a lying pen 1.1 to
+/// 1.4, a can at 160 x 120 whose spot covers its width). (Before, the retry also asked for a
+/// region far from convex and filling less than 0.7, which left the very small bottle and the
+/// can joined; asking for either, a lying pen whose region is just under the solidity gate was
+/// retried, three attempts and 18.95 M instructions on the Cortex-M7 at 320 x 240.)
+constexpr double kSeveralFill = 1.0;
+inline bool looks_several(long area, float short_px, float long_px) {
+  return static_cast<double>(area) < kSeveralFill * static_cast<double>(short_px) * static_cast<double>(long_px);
 }
 
 /// Solidity of the union given as row spans over rows [y0, y1]: rows inside with no pixel (the

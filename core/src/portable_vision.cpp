@@ -1401,21 +1401,17 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
     if (m2.found && !m2.truncated && m2.area_px < m.area_px && !is_spot_core(spot, m2.long_px)) return m2;
     attempt(f, spot, threshold, distance_m, m);
   }
-  // No face under the spot, and a region far from convex and sparse in its S x L box: the spot
-  // sits in edge band through and through -- a ball, a small lying cylinder, whose shading across
-  // its few pixels is as steep as an outline -- and the region under it is whatever the fill
-  // joined to it (the bottle behind it). Once more at kFacelessRetry times the threshold, where
-  // the shading falls below it and the outline does not; kept only when it gives the spot a face
-  // (else the first result, the mask with it). A region that fills its box is left alone: it is
-  // the target (a can at 160 x 120 whose spot covers its width; a pen alone, its outline dented
-  // by the spot's halo).
+  // No face under the spot, and a region that looks like more than one object (it fills less
+  // than its S x L box: an L, a T, a step; detail::looks_several): the spot sits in edge band
+  // through and through -- a ball, a small lying cylinder, whose shading across its few pixels is
+  // as steep as an outline; a very small bottle whose face is mostly the spot's halo -- and the
+  // region under it is whatever the fill joined to it (the bottle behind it, the can beside it).
+  // Once more at kFacelessRetry times the threshold, where the shading falls below it and the
+  // outline does not; kept only when it gives the spot a face (else the first result, the mask
+  // with it). A region that fills its box is left alone: it is the target (a can at 160 x 120
+  // whose spot covers its width; a pen alone, its outline dented by the spot's halo).
   if (!spot.found || !m.found || have_face_ || target_root_ < 0) return m;
-  long area = 0;
-  bool border = false;
-  const double solidity = region_solidity(target_root_, f.width, f.height, area, border);
-  if (!(solidity >= 0.0 && solidity < detail::kMergedSolidity) ||
-      !detail::sparse_in_box(m.area_px, m.short_px, m.long_px))
-    return m;
+  if (!detail::looks_several(m.area_px, m.short_px, m.long_px)) return m;
   Measurement m2 = m;
   m2.found = false;
   m2.reason = Reason::None;

@@ -456,13 +456,15 @@ TEST_CASE("middle width: a patch joined beside a cup's upper half does not widen
   CHECK(cvs::middle_width(200, 320, gap) == 50.0f);
 }
 
-TEST_CASE("sparse in its box: an L or a T of objects, not one object dented by the spot's halo") {
+TEST_CASE("looks like several objects: an L or a T of objects, not one object dented by the spot's halo") {
   // a pen with its edge band, 12 x 140 px of region in a measured 8 x 140 box: fuller than the box
-  CHECK_FALSE(cvs::detail::sparse_in_box(12 * 140, 8.0f, 140.0f));
-  // a ball: pi / 4 of its box
-  CHECK_FALSE(cvs::detail::sparse_in_box(7854, 100.0f, 100.0f));
+  CHECK_FALSE(cvs::detail::looks_several(12 * 140, 8.0f, 140.0f));
   // a ball with a bottle behind it and a box beside it: 8000 px in a 100 x 150 box
-  CHECK(cvs::detail::sparse_in_box(8000, 100.0f, 150.0f));
+  CHECK(cvs::detail::looks_several(8000, 100.0f, 150.0f));
+  // a very small bottle and the can beside it: 0.88 of its box
+  CHECK(cvs::detail::looks_several(8800, 100.0f, 100.0f));
+  // a box filling its box, band included
+  CHECK_FALSE(cvs::detail::looks_several(10500, 100.0f, 100.0f));
 }
 
 TEST_CASE("parts: a neck centred above the body joins however narrow; a speck of noise does not") {

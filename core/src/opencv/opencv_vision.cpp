@@ -780,15 +780,10 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     if (m2.found && !m2.truncated && m2.area_px < first.area_px && !is_spot_core(spot, m2.long_px)) return m2;
     kept = attempt(threshold, m);
   }
-  // the portable backend's attempt when the spot has no face and its region is far from convex
-  // and sparse in its S x L box
+  // the portable backend's attempt when the spot has no face and its region looks like more than
+  // one object
   if (!spot.found || !kept.found || have_face_ || !have_target_) return kept;
-  bool border = false;
-  const double solidity =
-      spans_solidity(w, h, [&](int x, int y) { return target_.at<std::uint8_t>(y, x) != 0; }, hull_pts_, border);
-  if (!(solidity >= 0.0 && solidity < detail::kMergedSolidity) ||
-      !detail::sparse_in_box(kept.area_px, kept.short_px, kept.long_px))
-    return kept;
+  if (!detail::looks_several(kept.area_px, kept.short_px, kept.long_px)) return kept;
   Measurement m2 = kept;
   m2.found = false;
   m2.reason = Reason::None;
