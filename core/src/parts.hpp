@@ -38,7 +38,7 @@ constexpr double kForeignFraction = 0.25; ///< ... and has this fraction of the 
 constexpr int kMinPartExtentPct = 10;     ///< a part that widens the union spans this % of its side (not a texture cell)
 constexpr float kPairMinSolidity = 0.5f;  ///< a part that failed alone at this solidity or more may join with another
 constexpr int kMaxPairCandidates = 16;    ///< near misses tried in pairs
-constexpr double kOvergrownRatio = 1.5;   ///< a region this many times the parts' height or width (band included) ...
+constexpr double kOvergrownRatio = 1.5;   ///< a region this many times the parts' width (band included), or above them by this less one times their height, ...
 constexpr double kOvergrownSolidity = 0.95; ///< ... and less convex than this holds more than the target (plain ground)
 
 struct Span {
@@ -355,11 +355,11 @@ PartsGrown grow_parts(const Run* runs, int n_runs, int h, std::int32_t seed, Eli
       if (!grew) break;
     }
   };
-  // Two parts that each failed to keep the union convex but do so together: the two side panels
-  // of a box seen on its corner (each alone leaves a notch at the top where the other's top face
-  // is missing). Tried among the near misses touching the union that touch each other, not among
-  // a texture's cells (more candidates than the budget: two together would let the texture
-  // creep in); the greedy passes go on from the larger union.
+  // Two parts that each failed to keep the union convex but do so together: a box seen on its
+  // corner, whose side panel and that panel's own top face each leave a notch at the union's
+  // corner alone. Tried among the near misses touching the union whose boxes lie within `adj` of
+  // each other, not among a texture's cells (more candidates than the budget: two together would
+  // let the texture creep in); the greedy passes go on from the larger union.
   auto join_pair = [&]() {
     int cand[kMaxPairCandidates];
     int n_cand = 0;
