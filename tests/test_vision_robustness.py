@@ -380,8 +380,8 @@ def test_a_box_seen_on_its_corner_keeps_both_side_panels(backend):
     # the light bulb box 5.4 x 6.3 cm at 0.30 m on a plain table, turned so that three panels face
     # the camera: the spot on the middle one, each side panel alone leaves the parts' union far
     # from convex (its own top face, or the middle panel's corner, missing) and joins with its top
-    # face as a pair; without them the region, three panels wide, looks overgrown and the box
-    # came out 1.5 cm wide
+    # face as a pair; without them the region, three panels wide, looks overgrown and only the
+    # middle panel is measured (S 3.3 cm on the study trial's ten frames)
     trial = _study_frames("Light bulb box", 0.30, "plain", seed=1306250303, n=4)
     v = cvs.Vision(CAM, backend=backend)
     for f in trial.frames:
