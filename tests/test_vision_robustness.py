@@ -355,6 +355,18 @@ def test_a_narrow_face_split_in_two_by_the_halo_is_one_face(backend, threshold):
 # - an apple 7 cm at 0.50 m, a pen lying beside it and a ball beyond the pen (the region 21 cm wide);
 # - a spray can 6 x 12 cm at 0.50 m, a box standing behind it and to its left (11 cm wide);
 # - a pen box 3 x 16 cm lying at 0.50 m before two cans standing behind it (9 cm tall).
+def _each_frame_sized_as_its_silhouette(trial, v, rel):
+    """Each frame measured from the laser spot, S and L within `rel` of its silhouette."""
+    ms = []
+    for f in trial.frames:
+        m = v.measure(f.image, f.truth.distance_m)
+        assert m.found and m.seed_source == "laser"
+        assert m.short_m == pytest.approx(f.truth.silhouette_short_m, rel=rel)
+        assert m.long_m == pytest.approx(f.truth.silhouette_long_m, rel=rel)
+        ms.append(m)
+    return ms
+
+
 OVERGROWN = [("Apple", 0.50, 2884092223, "TM"), ("Spray can", 0.50, 91491614, "PS"),
              ("Pen box 1", 0.50, 2475791224, "LM")]
 
@@ -365,12 +377,8 @@ def test_neighbours_joined_through_the_edge_band_are_cut_off_on_a_plain_ground(b
                                                                                grasp):
     trial = _study_frames(name, distance, "clutter", seed=seed, n=4)
     v = cvs.Vision(CAM, backend=backend)
-    for f in trial.frames:
-        m = v.measure(f.image, f.truth.distance_m)
-        assert m.found and m.seed_source == "laser"
+    for m in _each_frame_sized_as_its_silhouette(trial, v, rel=0.10):
         assert m.edge_threshold == v.config.vision.edge_threshold_min  # a plain ground
-        assert m.short_m == pytest.approx(f.truth.silhouette_short_m, rel=0.10)
-        assert m.long_m == pytest.approx(f.truth.silhouette_long_m, rel=0.10)
     d = v.estimate([f.image for f in trial.frames], [f.truth.distance_m for f in trial.frames])
     assert str(d.grasp) == grasp
 
@@ -383,12 +391,7 @@ def test_a_box_seen_on_its_corner_keeps_both_side_panels(backend):
     # face as a pair; without them the region, three panels wide, looks overgrown and only the
     # middle panel is measured (S 3.3 cm on the study trial's ten frames)
     trial = _study_frames("Light bulb box", 0.30, "plain", seed=1306250303, n=4)
-    v = cvs.Vision(CAM, backend=backend)
-    for f in trial.frames:
-        m = v.measure(f.image, f.truth.distance_m)
-        assert m.found and m.seed_source == "laser"
-        assert m.short_m == pytest.approx(f.truth.silhouette_short_m, rel=0.10)
-        assert m.long_m == pytest.approx(f.truth.silhouette_long_m, rel=0.10)
+    _each_frame_sized_as_its_silhouette(trial, cvs.Vision(CAM, backend=backend), rel=0.10)
 
 
 @pytest.mark.parametrize("backend", ["portable", "opencv"])

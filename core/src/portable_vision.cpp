@@ -826,6 +826,7 @@ bool PortableVision::looks_merged(std::int32_t root, int w, int h) noexcept {
   if (detail::merged_region(border && seed_enclosed_, solidity, area, seed_area_, union_area_, foreign_area_,
                             static_cast<long>(w) * h))
     return true;
+  if (!plain_ground_) return false;  // (overgrown_region holds only on a plain ground)
   // the region's columns and top row, and its columns above the parts' band
   int x0 = w, x1 = -1, y0 = h, ax0 = w, ax1 = -1;
   for (std::int32_t i = 0; i < n_runs_; ++i) {

@@ -382,15 +382,16 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     bool merged = false;
     if (solidity >= 0.0) {
       const long area = stats_.at<int>(label, cv::CC_STAT_AREA);
-      int ax0 = w, ax1 = -1;  // the region's columns above the parts' band
-      for (int y = 0; y < std::min(h, parts_.y0 - detail::kPartBandPx); ++y) {
+      const bool plain_ground = threshold <= cfg_.edge_threshold_min;
+      int ax0 = w, ax1 = -1;  // the region's columns above the parts' band (only on a plain ground)
+      for (int y = 0; plain_ground && y < std::min(h, parts_.y0 - detail::kPartBandPx); ++y) {
         const int* l = labels_.ptr<int>(y);
         for (int x = 0; x < w; ++x)
           if (l[x] == label) { ax0 = std::min(ax0, x); ax1 = std::max(ax1, x); }
       }
       merged = detail::merged_region(border && seed_enclosed_, solidity, area, seed_area_, parts_.union_area,
                                      parts_.foreign_area, static_cast<long>(w) * h) ||
-               detail::overgrown_region(threshold <= cfg_.edge_threshold_min, solidity, area,
+               detail::overgrown_region(plain_ground, solidity, area,
                                         stats_.at<int>(label, cv::CC_STAT_LEFT), stats_.at<int>(label, cv::CC_STAT_TOP),
                                         stats_.at<int>(label, cv::CC_STAT_LEFT) +
                                             stats_.at<int>(label, cv::CC_STAT_WIDTH) - 1,
