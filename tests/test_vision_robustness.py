@@ -408,6 +408,24 @@ def test_a_jar_keeps_its_lid_when_the_lid_is_close_above_it(backend):
 
 
 @pytest.mark.parametrize("backend", ["portable", "opencv"])
+def test_a_target_as_small_as_the_halo_is_not_traded_for_a_retry_that_leaked(backend):
+    # a rubber 1.3 x 1.5 cm at 0.50 m on marble under a brick wall (study seed): the wall sets a
+    # threshold of about 230, where the rubber's outline (18 px) closes and is no longer than the
+    # spot's halo; the retry at the threshold of the face around the spot ran through the marble's
+    # veins into the frame border (30 x 59 cm, the palmar large grasp). The first region stands.
+    trial = _study_frames("Rubber 1", 0.50, "textured", seed=741786462, n=4)
+    v = cvs.Vision(CAM, backend=backend)
+    for f in trial.frames:
+        m = v.measure(f.image, f.truth.distance_m)
+        assert m.found and m.seed_source == "laser" and not m.truncated
+        assert m.edge_threshold > 4 * v.config.vision.edge_threshold_min  # the first attempt's
+        assert m.long_m == pytest.approx(f.truth.silhouette_long_m, rel=0.15)
+        assert 0.6 * f.truth.silhouette_short_m < m.short_m < 1.15 * f.truth.silhouette_short_m
+    d = v.estimate([f.image for f in trial.frames], [f.truth.distance_m for f in trial.frames])
+    assert str(d.grasp) == "B"
+
+
+@pytest.mark.parametrize("backend", ["portable", "opencv"])
 def test_a_faceless_spot_on_a_region_that_does_not_fill_its_box_is_retried(backend):
     # a felt-tip pen 2.5 x 11.4 cm lying at 0.50 m before two bottles standing behind it (study
     # seed): the spot is in the pen's edge band, and the fill joined the pen to the bottles, a

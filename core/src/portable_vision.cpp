@@ -1355,7 +1355,8 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
   // Texture or noise raised the threshold over the object's own outline: its face leaked into the
   // background and only the spot's halo (or nothing) is left. Again at lower thresholds, down to
   // the noise floor of the face around the spot (retry_threshold), at most kMaxRetries times; the
-  // parts stage then keeps the texture out.
+  // parts stage then keeps the texture out. Not a retry that leaked to the border where the first
+  // region did not (retry_leaked): that first region was a target as small as the halo.
   if (spot.found && (!m.found ? (m.reason == Reason::NoRegion || m.reason == Reason::RegionTooSmall)
                               : is_spot_only(spot, m.long_px))) {
     const float face = cfg_.edge_noise_factor > 0.0f ? face_gradient(f, spot) : -1.0f;
@@ -1370,6 +1371,7 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
       m2.reason = Reason::None;
       attempt(f, spot, t2, distance_m, m2);
       if (m2.found && !is_spot_only(spot, m2.long_px)) {
+        if (retry_leaked(spot, m, m2, threshold > cfg_.edge_threshold_min)) break;  // lower still leaks more
         m = m2;
         better = true;
       }

@@ -424,6 +424,11 @@ bool is_spot_core(const LaserSpot& spot, float long_px) noexcept {
   return spot.found && long_px <= 3.0f * std::sqrt(static_cast<float>(spot.pixels) / 3.14159265f);
 }
 
+bool retry_leaked(const LaserSpot& spot, const Measurement& first, const Measurement& retry, bool textured) noexcept {
+  return textured && first.found && !first.truncated && !is_spot_core(spot, first.long_px) && retry.found &&
+         retry.truncated;
+}
+
 float laser_spot_radius(const LaserSpot& spot) noexcept {
   if (!spot.found) return 0.0f;
   // The spot's outline (the steep flank of its bright core and halo) reaches about twice the

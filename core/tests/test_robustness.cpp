@@ -467,6 +467,37 @@ TEST_CASE("looks like several objects: an L or a T of objects, not one object de
   CHECK_FALSE(cvs::detail::looks_several(10500, 100.0f, 100.0f));
 }
 
+TEST_CASE("a retry that leaked to the border loses to a first region as small as the halo") {
+  // a rubber 18 px long at 0.5 m on marble, under a spot of 86 red pixels (core 15.7 px across):
+  // the first attempt found it whole; the retry at a lower threshold ran through the marble's
+  // veins into the frame border (187809 px)
+  const cvs::LaserSpot spot{true, 320.0f, 240.0f, 86};
+  cvs::Measurement first, retry;
+  first.found = true;
+  first.long_px = 17.4f;
+  retry.found = true;
+  retry.truncated = true;
+  retry.long_px = 900.0f;
+  CHECK(cvs::retry_leaked(spot, first, retry, /*textured=*/true));
+  // on a plain ground the retry stands (the threshold was at its floor: no texture to leak through)
+  CHECK_FALSE(cvs::retry_leaked(spot, first, retry, /*textured=*/false));
+  // a retry that closes on the object, not reaching the border, stands
+  retry.truncated = false;
+  CHECK_FALSE(cvs::retry_leaked(spot, first, retry, true));
+  // an object cut by the border: the first region reached it too
+  retry.truncated = true;
+  first.truncated = true;
+  CHECK_FALSE(cvs::retry_leaked(spot, first, retry, true));
+  // only the spot's bright core found first: nothing was found, the retry stands
+  first.truncated = false;
+  first.long_px = 12.0f;
+  CHECK_FALSE(cvs::retry_leaked(spot, first, retry, true));
+  // nothing found first
+  first.found = false;
+  first.long_px = 0.0f;
+  CHECK_FALSE(cvs::retry_leaked(spot, first, retry, true));
+}
+
 TEST_CASE("parts: a neck centred above the body joins however narrow; a speck of noise does not") {
   std::vector<PartRun> runs;
   add_rect(runs, 1, 100, 179, 100, 249);  // a bottle's body, 80 px wide

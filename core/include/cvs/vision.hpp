@@ -133,6 +133,17 @@ bool is_spot_only(const LaserSpot& spot, float long_px) noexcept;
 /// may be one: a rubber 1.5 cm across at 0.5 m is 20 px, the halo's outline 30).
 bool is_spot_core(const LaserSpot& spot, float long_px) noexcept;
 
+/// Whether a retry at a lower threshold, after a first attempt that found only as much as the
+/// spot's halo (is_spot_only), leaked instead of finding the face: on a textured ground
+/// (`textured`: the first threshold above its floor), a retry whose region reaches the frame border
+/// when the first one's did not. The texture's weaker edges gave way and the region under the spot
+/// ran into the table or the wall; the first region was the object itself, no larger than the halo
+/// (a rubber 1.6 cm across at 0.5 m on marble, 18 px: 59 cm long after the retry), unless it was
+/// only the spot's core (is_spot_core: then nothing was found, and the retry stands). An object the
+/// first attempt lost and the retry finds cut by the border has a first region that reaches it too,
+/// or none.
+bool retry_leaked(const LaserSpot& spot, const Measurement& first, const Measurement& retry, bool textured) noexcept;
+
 /// Whether a region of mean colour `region` (B, G, R) beside ground of colour `ground` looks like
 /// the object's cast shadow on that ground: the same chromaticity, darker by a factor in
 /// [shadow_min_ratio, shadow_max_ratio] (a shadow takes away light, not colour; a power-law

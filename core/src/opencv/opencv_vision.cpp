@@ -761,7 +761,10 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
       m2.found = false;
       m2.reason = Reason::None;
       m2 = attempt(t2, m2);
-      if (m2.found && !is_spot_only(spot, m2.long_px)) return m2;
+      if (m2.found && !is_spot_only(spot, m2.long_px)) {
+        if (retry_leaked(spot, first, m2, threshold > cfg_.edge_threshold_min)) break;
+        return m2;
+      }
       t_prev = t2;
     }
     if (retried) {
