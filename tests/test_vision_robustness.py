@@ -159,9 +159,12 @@ def test_lying_pen_is_measured_slice_by_slice(name, seed):
     # (a frame whose slices mostly lack an interior falls back to the outline)
     assert sum(abs(m.short_m / s - 1) < 0.12 for m, s in zip(ms, sil)) >= 5
     assert np.median([m.short_m for m in ms]) == pytest.approx(np.median(sil), rel=0.06)
-    on_err = abs(np.median([m.short_m for m in ms]) / np.median(sil) - 1)
-    off_err = np.median([f.short_m for f in off]) / np.median(sil) - 1
-    assert off_err > 0.10 and on_err < 0.5 * off_err
+    # the worst frame: the outline 17 % thick or more, the slices within a third of that (the median
+    # alone no longer tells them apart for the pen, whose thickest outlines the faceless retry at
+    # 2.5 times the threshold now measures without their shadow)
+    on_worst = max(abs(m.short_m / s - 1) for m, s in zip(ms, sil))
+    off_worst = max(abs(f.short_m / s - 1) for f, s in zip(off, sil))
+    assert off_worst > 0.17 and on_worst < off_worst / 3
     for f, m in zip(trial.frames, ms):
         mb = vs["opencv"].measure(f.image, f.truth.distance_m)
         assert mb.short_px == pytest.approx(m.short_px, abs=1e-3)
@@ -423,6 +426,24 @@ def test_a_target_as_small_as_the_halo_is_not_traded_for_a_retry_that_leaked(bac
         assert 0.6 * f.truth.silhouette_short_m < m.short_m < 1.15 * f.truth.silhouette_short_m
     d = v.estimate([f.image for f in trial.frames], [f.truth.distance_m for f in trial.frames])
     assert str(d.grasp) == "B"
+
+
+@pytest.mark.parametrize("backend", ["portable", "opencv"])
+def test_a_faceless_retry_that_finds_one_object_is_kept_without_a_face(backend):
+    # a felt-tip pen 1.1 x 11.5 cm lying at 0.50 m on a pale check tablecloth (study seed): 13 px
+    # thick, it is edge band through and through at any threshold. In three of the first four
+    # frames the check's faint lines enclosed the table beside the pen at the first threshold
+    # (S 4.7 to 5.3 cm, the lateral large grasp); at 2.5 times the pen alone remains, still
+    # faceless but one object that fills its box, and is kept.
+    trial = _study_frames("Felt-tip pen 1", 0.50, "textured", seed=2303277464, n=4)
+    v = cvs.Vision(CAM, backend=backend)
+    for f in trial.frames:
+        m = v.measure(f.image, f.truth.distance_m)
+        assert m.found and m.seed_source == "laser" and not m.truncated
+        assert m.short_m == pytest.approx(f.truth.silhouette_short_m, rel=0.15)
+        assert m.long_m == pytest.approx(f.truth.silhouette_long_m, rel=0.05)
+    d = v.estimate([f.image for f in trial.frames], [f.truth.distance_m for f in trial.frames])
+    assert str(d.grasp) == "LS"
 
 
 @pytest.mark.parametrize("backend", ["portable", "opencv"])

@@ -1410,8 +1410,9 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
   // as steep as an outline; a very small bottle whose face is mostly the spot's halo -- and the
   // region under it is whatever the fill joined to it (the bottle behind it, the can beside it).
   // Once more at kFacelessRetry times the threshold, where the shading falls below it and the
-  // outline does not; kept only when it gives the spot a face (else the first result, the mask
-  // with it). A region that fills its box is left alone: it is the target (a can at 160 x 120
+  // outline does not; kept when it gives the spot a face, or a smaller region that is one object
+  // (faceless_retry_kept; else the first result, the mask with it). A region that fills its box
+  // is left alone: it is the target (a can at 160 x 120
   // whose spot covers its width; a pen alone, its outline dented by the spot's halo).
   if (!spot.found || !m.found || have_face_ || target_root_ < 0) return m;
   if (!detail::looks_several(m.area_px, m.short_px, m.long_px)) return m;
@@ -1419,7 +1420,7 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
   m2.found = false;
   m2.reason = Reason::None;
   attempt(f, spot, kFacelessRetry * threshold, distance_m, m2);
-  if (m2.found && have_face_ && !is_spot_only(spot, m2.long_px)) m = m2;
+  if (faceless_retry_kept(spot, m, m2, have_face_)) m = m2;
   else attempt(f, spot, threshold, distance_m, m);
   return m;
 }

@@ -5,6 +5,7 @@
 #include <initializer_list>
 
 #include "cvs/vision.hpp"
+#include "parts.hpp"
 
 namespace cvs {
 
@@ -427,6 +428,14 @@ bool is_spot_core(const LaserSpot& spot, float long_px) noexcept {
 bool retry_leaked(const LaserSpot& spot, const Measurement& first, const Measurement& retry, bool textured) noexcept {
   return textured && first.found && !first.truncated && !is_spot_core(spot, first.long_px) && retry.found &&
          retry.truncated;
+}
+
+bool faceless_retry_kept(const LaserSpot& spot, const Measurement& first, const Measurement& retry,
+                         bool retry_face) noexcept {
+  if (!retry.found || is_spot_only(spot, retry.long_px)) return false;
+  if (retry_face) return true;
+  return !retry.truncated && retry.area_px < first.area_px &&
+         !detail::looks_several(retry.area_px, retry.short_px, retry.long_px);
 }
 
 float laser_spot_radius(const LaserSpot& spot) noexcept {

@@ -498,6 +498,44 @@ TEST_CASE("a retry that leaked to the border loses to a first region as small as
   CHECK_FALSE(cvs::retry_leaked(spot, first, retry, true));
 }
 
+TEST_CASE("a faceless retry is kept with a face, or without one when it is one smaller object") {
+  const cvs::LaserSpot spot{true, 320.0f, 240.0f, 30};  // the halo's outline: 23.6 px across at most
+  // the first region: a lying pen 13 px thick joined to the table beside it, 10638 px
+  cvs::Measurement first, retry;
+  first.found = true;
+  first.area_px = 10638;
+  first.short_px = 56.0f;
+  first.long_px = 208.0f;
+  // the retry: the pen alone, 1782 px in its 12 x 126 px box (its edge band included), no face
+  retry.found = true;
+  retry.area_px = 1782;
+  retry.short_px = 12.0f;
+  retry.long_px = 126.0f;
+  CHECK(cvs::faceless_retry_kept(spot, first, retry, /*retry_face=*/false));
+  // with a face it is kept whatever its shape
+  retry.area_px = 1000;
+  CHECK(cvs::faceless_retry_kept(spot, first, retry, true));
+  // without one: not when it still looks like several objects (fills less than its box) ...
+  CHECK_FALSE(cvs::faceless_retry_kept(spot, first, retry, false));
+  // ... nor when it reaches the frame border, nor when it is no smaller than the first
+  retry.area_px = 1782;
+  retry.truncated = true;
+  CHECK_FALSE(cvs::faceless_retry_kept(spot, first, retry, false));
+  retry.truncated = false;
+  retry.area_px = 11000;
+  retry.short_px = 60.0f;
+  retry.long_px = 150.0f;
+  CHECK_FALSE(cvs::faceless_retry_kept(spot, first, retry, false));
+  // nothing more than the spot's halo, or nothing at all, is never kept
+  retry.area_px = 500;
+  retry.short_px = 18.0f;
+  retry.long_px = 22.0f;
+  CHECK_FALSE(cvs::faceless_retry_kept(spot, first, retry, true));
+  retry.found = false;
+  retry.long_px = 126.0f;
+  CHECK_FALSE(cvs::faceless_retry_kept(spot, first, retry, true));
+}
+
 TEST_CASE("parts: a neck centred above the body joins however narrow; a speck of noise does not") {
   std::vector<PartRun> runs;
   add_rect(runs, 1, 100, 179, 100, 249);  // a bottle's body, 80 px wide

@@ -144,6 +144,17 @@ bool is_spot_core(const LaserSpot& spot, float long_px) noexcept;
 /// or none.
 bool retry_leaked(const LaserSpot& spot, const Measurement& first, const Measurement& retry, bool textured) noexcept;
 
+/// Whether the retry at kFacelessRetry times the threshold (a faceless spot on a region that looks
+/// like several objects) is kept over the first result: it found more than the spot's halo, and
+/// either the spot has a face there, or the spot is still in edge band through and through but the
+/// region is one object: smaller than the first, not reaching the frame border, and filling its
+/// S x L box (detail::looks_several says no). A lying pen 13 px thick at 0.5 m on a pale check
+/// tablecloth is all edge band at any threshold; at the first, the check's faint lines enclosed
+/// the table beside it (5 cm thick); at 2.5 times, the pen alone (1.0 x 11.5 cm). `retry_face`:
+/// the retry's spot has a face.
+bool faceless_retry_kept(const LaserSpot& spot, const Measurement& first, const Measurement& retry,
+                         bool retry_face) noexcept;
+
 /// Whether a region of mean colour `region` (B, G, R) beside ground of colour `ground` looks like
 /// the object's cast shadow on that ground: the same chromaticity, darker by a factor in
 /// [shadow_min_ratio, shadow_max_ratio] (a shadow takes away light, not colour; a power-law

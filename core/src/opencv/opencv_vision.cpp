@@ -792,7 +792,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   m2.found = false;
   m2.reason = Reason::None;
   m2 = attempt(PortableVision::kFacelessRetry * threshold, m2);
-  if (m2.found && have_face_ && !is_spot_only(spot, m2.long_px)) return m2;
+  if (faceless_retry_kept(spot, kept, m2, have_face_)) return m2;
   return attempt(threshold, m);
 }
 
