@@ -138,7 +138,7 @@ bool is_spot_core(const LaserSpot& spot, float long_px) noexcept;
 /// (`textured`: the first threshold above its floor), a retry whose region reaches the frame border
 /// when the first one's did not. The texture's weaker edges gave way and the region under the spot
 /// ran into the table or the wall; the first region was the object itself, no larger than the halo
-/// (a rubber 1.6 cm across at 0.5 m on marble, 18 px: 59 cm long after the retry), unless it was
+/// (a rubber 1.5 cm long at 0.5 m on marble, 18 px: 59 cm long after the retry), unless it was
 /// only the spot's core (is_spot_core: then nothing was found, and the retry stands). An object the
 /// first attempt lost and the retry finds cut by the border has a first region that reaches it too,
 /// or none.
