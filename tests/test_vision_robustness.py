@@ -233,6 +233,11 @@ def _study_frames(name: str, distance: float, condition: str, seed: int, n: int 
     return simulate_trial(sim.get_object(name), distance, condition, seed=seed, n_frames=n, ultrasound=SRF04())
 
 
+def _grasp_of(v, trial):
+    """The grasp the trial's frames decide on (Vision.estimate at each frame's true distance)."""
+    return str(v.estimate([f.image for f in trial.frames], [f.truth.distance_m for f in trial.frames]).grasp)
+
+
 def test_a_pen_touching_a_bottle_is_split_from_it_by_thickness():
     # a pen 1 x 13 cm at 0.50 m in clutter, its end against the base of a bottle standing behind
     # it: its 11 px are edge band through and through under the spot (no face), and the fill joins
@@ -285,8 +290,7 @@ def test_a_small_bottle_before_a_high_contrast_texture_is_found(backend):
     assert all(m.found for m in ms)
     sil_s = np.median([f.truth.silhouette_short_m for f in trial.frames])
     assert np.median([m.short_m for m in ms]) == pytest.approx(sil_s, rel=0.15)
-    d = v.estimate([f.image for f in trial.frames], [f.truth.distance_m for f in trial.frames])
-    assert str(d.grasp) == "TS"
+    assert _grasp_of(v, trial) == "TS"
 
 
 @pytest.mark.parametrize("backend", ["portable", "opencv"])
@@ -324,8 +328,7 @@ def test_a_face_leaked_into_the_texture_is_found_at_twice_the_threshold(backend,
     assert all(m.edge_threshold > 2.0 * v.config.vision.edge_threshold_min for m in ms)
     sil_l = np.median([f.truth.silhouette_long_m for f in trial.frames])
     assert np.median([m.long_m for m in ms]) == pytest.approx(sil_l, rel=0.10)
-    d = v.estimate([f.image for f in trial.frames], [f.truth.distance_m for f in trial.frames])
-    assert str(d.grasp) == grasp
+    assert _grasp_of(v, trial) == grasp
 
 
 @pytest.mark.parametrize("backend", ["portable", "opencv"])
@@ -358,16 +361,18 @@ def test_a_narrow_face_split_in_two_by_the_halo_is_one_face(backend, threshold):
 # - an apple 7 cm at 0.50 m, a pen lying beside it and a ball beyond the pen (the region 21 cm wide);
 # - a spray can 6 x 12 cm at 0.50 m, a box standing behind it and to its left (11 cm wide);
 # - a pen box 3 x 16 cm lying at 0.50 m before two cans standing behind it (9 cm tall).
-def _each_frame_sized_as_its_silhouette(trial, v, rel):
-    """Each frame measured from the laser spot, S and L within `rel` of its silhouette."""
+def _each_frame_sized_as_its_silhouette(trial, v, rel, rel_long=None):
+    """Each frame measured from the laser spot, S within `rel` of its silhouette and L within
+    `rel_long` (`rel` when not given)."""
     ms = []
     for f in trial.frames:
         m = v.measure(f.image, f.truth.distance_m)
         assert m.found and m.seed_source == "laser"
         assert m.short_m == pytest.approx(f.truth.silhouette_short_m, rel=rel)
-        assert m.long_m == pytest.approx(f.truth.silhouette_long_m, rel=rel)
+        assert m.long_m == pytest.approx(f.truth.silhouette_long_m, rel=rel if rel_long is None else rel_long)
         ms.append(m)
     return ms
+
 
 
 OVERGROWN = [("Apple", 0.50, 2884092223, "TM"), ("Spray can", 0.50, 91491614, "PS"),
@@ -382,8 +387,7 @@ def test_neighbours_joined_through_the_edge_band_are_cut_off_on_a_plain_ground(b
     v = cvs.Vision(CAM, backend=backend)
     for m in _each_frame_sized_as_its_silhouette(trial, v, rel=0.10):
         assert m.edge_threshold == v.config.vision.edge_threshold_min  # a plain ground
-    d = v.estimate([f.image for f in trial.frames], [f.truth.distance_m for f in trial.frames])
-    assert str(d.grasp) == grasp
+    assert _grasp_of(v, trial) == grasp
 
 
 @pytest.mark.parametrize("backend", ["portable", "opencv"])
@@ -424,8 +428,7 @@ def test_a_target_as_small_as_the_halo_is_not_traded_for_a_retry_that_leaked(bac
         assert m.edge_threshold > 4 * v.config.vision.edge_threshold_min  # the first attempt's
         assert m.long_m == pytest.approx(f.truth.silhouette_long_m, rel=0.15)
         assert 0.6 * f.truth.silhouette_short_m < m.short_m < 1.15 * f.truth.silhouette_short_m
-    d = v.estimate([f.image for f in trial.frames], [f.truth.distance_m for f in trial.frames])
-    assert str(d.grasp) == "B"
+    assert _grasp_of(v, trial) == "B"
 
 
 @pytest.mark.parametrize("backend", ["portable", "opencv"])
@@ -437,13 +440,9 @@ def test_a_faceless_retry_that_finds_one_object_is_kept_without_a_face(backend):
     # faceless but one object that fills its box, and is kept.
     trial = _study_frames("Felt-tip pen 1", 0.50, "textured", seed=2303277464, n=4)
     v = cvs.Vision(CAM, backend=backend)
-    for f in trial.frames:
-        m = v.measure(f.image, f.truth.distance_m)
-        assert m.found and m.seed_source == "laser" and not m.truncated
-        assert m.short_m == pytest.approx(f.truth.silhouette_short_m, rel=0.15)
-        assert m.long_m == pytest.approx(f.truth.silhouette_long_m, rel=0.05)
-    d = v.estimate([f.image for f in trial.frames], [f.truth.distance_m for f in trial.frames])
-    assert str(d.grasp) == "LS"
+    ms = _each_frame_sized_as_its_silhouette(trial, v, rel=0.15, rel_long=0.05)
+    assert not any(m.truncated for m in ms)
+    assert _grasp_of(v, trial) == "LS"
 
 
 @pytest.mark.parametrize("backend", ["portable", "opencv"])
@@ -460,5 +459,4 @@ def test_a_faceless_spot_on_a_region_that_does_not_fill_its_box_is_retried(backe
         assert m.edge_threshold == pytest.approx(2.5 * v.config.vision.edge_threshold_min, rel=0.05)
         assert m.short_m < 1.1 * f.truth.silhouette_short_m
         assert 0.6 * f.truth.silhouette_long_m < m.long_m < 1.1 * f.truth.silhouette_long_m
-    d = v.estimate([f.image for f in trial.frames], [f.truth.distance_m for f in trial.frames])
-    assert str(d.grasp) == "LM"
+    assert _grasp_of(v, trial) == "LM"
