@@ -432,6 +432,43 @@ def test_a_target_as_small_as_the_halo_is_not_traded_for_a_retry_that_leaked(bac
 
 
 @pytest.mark.parametrize("backend", ["portable", "opencv"])
+def test_a_face_the_halo_cut_into_pieces_is_found_beyond_its_ring(backend):
+    # a rubber 1.5 x 3.0 cm at 0.30 m on a plain table, a lying can beside it (study seed): the
+    # halo's ring (24 px across) cuts the rubber's face (58 px long) into its blue ends and white
+    # band, and the spot sits near its side, so that of the 8 points just outside the ring three
+    # fall on the table and the rest on edge pixels or on pieces holding two each. With no face,
+    # the region was the rubber joined to the can (2.3 x 15 cm, the lateral medium grasp). A little
+    # further out along each ray the pieces hold more points than the table: they are the face.
+    trial = _study_frames("Rubber 2", 0.30, "clutter", seed=2884892088, n=4)
+    v = cvs.Vision(CAM, backend=backend)
+    for f in trial.frames:
+        m = v.measure(f.image, f.truth.distance_m)
+        assert m.found and m.seed_source == "laser" and not m.truncated
+        assert m.edge_threshold == pytest.approx(v.config.vision.edge_threshold_min)  # no retry
+        assert m.long_m == pytest.approx(f.truth.silhouette_long_m, rel=0.10)
+        assert 0.7 * f.truth.silhouette_short_m < m.short_m < 1.15 * f.truth.silhouette_short_m
+    assert _grasp_of(v, trial) == "B"
+
+
+@pytest.mark.parametrize("backend", ["portable", "opencv"])
+def test_a_face_too_small_for_its_region_is_retried(backend):
+    # the same rubber beside a dark box standing on the table (another seed): in some frames the spot's face
+    # is the white band alone, the blue ends joined to the table through a gap in the outline, and
+    # the region is the rubber, the box and the pocket of table between them closed by the edge
+    # band (8.6 x 15.6 cm, the palmar medium grasp); the band is under 1 % of it, too small a base
+    # to cut the region down to the parts. The retry at 2.5 times the threshold finds the rubber
+    # alone (about 2100 px of 39000), and is kept.
+    trial = _study_frames("Rubber 2", 0.30, "clutter", seed=3836784031, n=8)
+    v = cvs.Vision(CAM, backend=backend)
+    for f in trial.frames:
+        m = v.measure(f.image, f.truth.distance_m)
+        assert m.found and m.seed_source == "laser" and not m.truncated
+        assert m.long_m == pytest.approx(f.truth.silhouette_long_m, rel=0.10)
+        assert 0.7 * f.truth.silhouette_short_m < m.short_m < 1.15 * f.truth.silhouette_short_m
+    assert _grasp_of(v, trial) == "B"
+
+
+@pytest.mark.parametrize("backend", ["portable", "opencv"])
 def test_a_faceless_retry_that_finds_one_object_is_kept_without_a_face(backend):
     # a felt-tip pen 1.1 x 11.5 cm lying at 0.50 m on a pale check tablecloth (study seed): 13 px
     # thick, it is edge band through and through at any threshold. In three of the first four

@@ -28,10 +28,16 @@ namespace cvs::detail {
 
 constexpr int kSplitFaceVotes = 5;       ///< of the 8 points around the spot, enclosed pieces of a split face hold this many
 constexpr float kSplitPieceArea = 6.0f;  ///< two pieces holding 3 points each are one split face when each is at most this x r^2 (the panels of a light bulb box at 0.5 m, 6.0 r^2 and more, are faces of their own)
+constexpr int kHaloWalkPx = 2;           ///< a point in the halo's edge ring looks this far further out along its ray (split_face_beyond_ring)
+constexpr float kRingPieceArea = 0.5f;   ///< a point so found in an enclosed piece under this x r^2 counts for none (a texture cell, a sliver)
+constexpr int kRingFaceVotes = 4;        ///< of the 8 points so found, enclosed pieces of the face beyond the ring hold this many ...
+constexpr float kRingFaceReach = 3.0f;   ///< ... lie within this x r of the spot's centre ...
+constexpr float kRingFaceArea = 3.0f;    ///< ... and cover this x r^2 together (about the halo's disc)
 constexpr int kPartAdjacencyPx = 10;      ///< parts closer than this touch (an edge band between them)
 constexpr int kPartBandPx = 4;            ///< the target reaches this far past its parts (its edge band)
 constexpr double kMergedSolidity = 0.85;  ///< a target region less convex than this holds more than one object
 constexpr double kMinFaceFraction = 0.04; ///< a face under the laser smaller than this is no base to grow from ...
+constexpr double kSmallFaceRetryShrink = 0.5; ///< a retry for such a face is kept below this fraction of the first region
 constexpr double kTextureRegionFraction = 0.25; ///< ... unless its region covers this much of the frame
 constexpr double kForeignSolidity = 0.85; ///< a touching part that left the union less convex than this ...
 constexpr double kForeignFraction = 0.25; ///< ... and has this fraction of the union's area is another object's
@@ -66,6 +72,31 @@ struct PartsGrown {
 
 inline bool span_empty(const Span& s) { return s.x0 > s.x1; }
 
+/// Whether the face under the laser (`face_area` px) is too small to be the base of the region
+/// grown around it (`area` px): under kMinFaceFraction of it.
+inline bool face_too_small(long face_area, long area) {
+  return static_cast<double>(face_area) < kMinFaceFraction * static_cast<double>(area);
+}
+
+/// Whether the enclosed pieces just beyond the halo's edge ring are the face under the spot, when
+/// the 8 points at r + 1 px from its centre found none (no enclosed region holds three, or a region
+/// reaching the frame border does): each point on edge pixels looked up to kHaloWalkPx further
+/// out along its ray (none counted in a piece under kRingPieceArea r^2: the cells of a marble
+/// table at a retry's low threshold, 0.1 to 0.5 r^2, around a rubber smaller than the halo),
+/// `pieces` enclosed pieces hold `piece_votes` of the points, more than the
+/// region reaching the border that holds the most (`border_votes`), and at least kRingFaceVotes;
+/// they lie within kRingFaceReach r of the centre (`reach_px`, the farthest of their pixels,
+/// Chebyshev) and cover kRingFaceArea r^2 together (`area_px`). That is a small object whose face
+/// the halo's ring cuts into two or three pieces, its outline hardly wider than the ring (a rubber
+/// 3 cm long at 0.3 m, 58 px, under a halo 24 px across, the spot near its side so that three
+/// points fall on the table). The strips between the shading bands of a lying cylinder reach far
+/// along it (6 to 9 r), and the slivers of one at 0.5 m in dim light cover 1.5 to 2.9 r^2.
+inline bool split_face_beyond_ring(int pieces, int piece_votes, int border_votes, float reach_px, float area_px,
+                                   float r) {
+  return pieces >= 2 && piece_votes >= kRingFaceVotes && piece_votes > border_votes &&
+         reach_px <= kRingFaceReach * r && area_px >= kRingFaceArea * r * r;
+}
+
 /// The span of row y widened by the edge band: the union of the spans of rows y - b .. y + b,
 /// b px wider on each side; x0 > x1 when none.
 inline void band_span(const Span* u, int h, int y, int b, int& x0, int& x1) {
@@ -95,7 +126,7 @@ inline bool merged_region(bool border_from_enclosed, double solidity, long area,
   if (static_cast<double>(union_area) >= kMinFaceFraction * static_cast<double>(area) &&
       static_cast<double>(foreign_area) >= kForeignFraction * static_cast<double>(union_area))
     return true;
-  if (static_cast<double>(face_area) < kMinFaceFraction * static_cast<double>(area))
+  if (face_too_small(face_area, area))
     return static_cast<double>(area) > kTextureRegionFraction * static_cast<double>(frame_area);
   return solidity < kMergedSolidity;
 }

@@ -619,18 +619,57 @@ bool PortableVision::label_background(const ImageView& f, const LaserSpot& spot,
   seed_root = root_at(sx, sy);
   const float r = laser_spot_radius(spot);
   if (spot.found && (seed_root < 0 || runs_[seed_root].area <= 3.2f * r * r)) {
+    const std::int32_t spot_root = seed_root;
+    // the regions at the 8 points r + 1 px from the spot's centre; a point on edge pixels looks up
+    // to `walk` px further out along its ray, and one in an enclosed piece smaller than
+    // `min_piece` px counts for none
     std::int32_t votes_root[8];
-    int votes[8] = {};
+    int votes[8];
     int n_roots = 0;
-    for (int k = 0; k < 8; ++k) {
-      const float a = 0.785398163f * static_cast<float>(k);
-      const std::int32_t rt = root_at(sx + (r + 1.0f) * std::cos(a), sy + (r + 1.0f) * std::sin(a));
-      if (rt < 0 || rt == seed_root) continue;
-      int j = 0;
-      while (j < n_roots && votes_root[j] != rt) ++j;
-      if (j == n_roots) { votes_root[n_roots++] = rt; }
-      ++votes[j];
-    }
+    auto vote = [&](int walk, float min_piece) {
+      n_roots = 0;
+      for (int k = 0; k < 8; ++k) {
+        const float a = 0.785398163f * static_cast<float>(k);
+        std::int32_t rt = -1;
+        for (int d = 0; d <= walk && rt < 0; ++d)
+          rt = root_at(sx + (r + 1.0f + d) * std::cos(a), sy + (r + 1.0f + d) * std::sin(a));
+        if (rt < 0 || rt == spot_root) continue;
+        if (runs_[rt].sides == 0 && static_cast<float>(runs_[rt].area) < min_piece) continue;
+        int j = 0;
+        while (j < n_roots && votes_root[j] != rt) ++j;
+        if (j == n_roots) { votes_root[n_roots] = rt; votes[n_roots++] = 0; }
+        ++votes[j];
+      }
+    };
+    // the enclosed pieces among them: how many, and the points they hold
+    auto pieces = [&](int& piece_votes) {
+      int n = 0;
+      piece_votes = 0;
+      for (int j = 0; j < n_roots; ++j)
+        if (runs_[votes_root[j]].sides == 0) { ++n; piece_votes += votes[j]; }
+      return n;
+    };
+    // the enclosed pieces (and the spot's own little region) as one face, under the root that
+    // comes first (a region's root is its first run)
+    auto merge_pieces = [&]() {
+      std::int32_t merge[9];
+      int n_merge = 0;
+      for (int j = 0; j < n_roots; ++j)
+        if (runs_[votes_root[j]].sides == 0) merge[n_merge++] = votes_root[j];
+      if (spot_root >= 0 && runs_[spot_root].sides == 0) merge[n_merge++] = spot_root;
+      std::int32_t r0 = merge[0];
+      for (int j = 1; j < n_merge; ++j) r0 = std::min(r0, merge[j]);
+      std::int32_t area = 0;
+      for (int j = 0; j < n_merge; ++j) area += runs_[merge[j]].area;
+      for (std::int32_t i = 0; i < n_runs_; ++i) {
+        const std::int32_t p = runs_[i].parent;
+        for (int j = 0; j < n_merge; ++j)
+          if (p == merge[j]) { runs_[i].parent = r0; break; }
+      }
+      runs_[r0].area = area;
+      seed_root = r0;
+    };
+    vote(0, 0.0f);
     int best = -1;
     for (int j = 0; j < n_roots; ++j) if (votes[j] >= 3 && (best < 0 || votes[j] > votes[best])) best = j;
     int n_major = 0;  // enclosed pieces holding three points or more, none larger than kSplitPieceArea r^2
@@ -649,26 +688,33 @@ bool PortableVision::label_background(const ImageView& f, const LaserSpot& spot,
       // detail::kSplitPieceArea r^2 each (about twice the halo's disc) hold three each, and
       // enclosed pieces (and the spot's own little region) hold detail::kSplitFaceVotes together:
       // the halo's edge ring split the face under it (a matchbox's label and side; a can at
-      // 160 x 120 whose face is hardly wider than the halo) -- they are one face, under the root
-      // that comes first (a region's root is its first run). Larger pieces are faces of their
-      // own (the label band and a panel of a box).
-      std::int32_t merge[9];
-      int n_merge = 0, v = 0;
+      // 160 x 120 whose face is hardly wider than the halo) -- they are one face. Larger pieces
+      // are faces of their own (the label band and a panel of a box).
+      int piece_votes = 0;
+      if (pieces(piece_votes) >= 2 && piece_votes >= detail::kSplitFaceVotes) merge_pieces();
+    }
+    if (seed_root < 0 || runs_[seed_root].sides != 0) {
+      // No face yet: the points beyond the ring (detail::split_face_beyond_ring).
+      vote(detail::kHaloWalkPx, detail::kRingPieceArea * r * r);
+      int piece_votes = 0, border_votes = 0;
+      const int n_pieces = pieces(piece_votes);
       for (int j = 0; j < n_roots; ++j)
-        if (runs_[votes_root[j]].sides == 0) { merge[n_merge++] = votes_root[j]; v += votes[j]; }
-      if (n_merge >= 2 && v >= detail::kSplitFaceVotes) {
-        if (seed_root >= 0 && runs_[seed_root].sides == 0) merge[n_merge++] = seed_root;
-        std::int32_t r0 = merge[0];
-        for (int j = 1; j < n_merge; ++j) r0 = std::min(r0, merge[j]);
-        std::int32_t area = 0;
-        for (int j = 0; j < n_merge; ++j) area += runs_[merge[j]].area;
+        if (runs_[votes_root[j]].sides != 0) border_votes = std::max(border_votes, votes[j]);
+      if (n_pieces >= 2 && piece_votes >= detail::kRingFaceVotes && piece_votes > border_votes) {
+        float reach = 0.0f, area = 0.0f;
+        for (int j = 0; j < n_roots; ++j)
+          if (runs_[votes_root[j]].sides == 0) area += static_cast<float>(runs_[votes_root[j]].area);
         for (std::int32_t i = 0; i < n_runs_; ++i) {
           const std::int32_t p = runs_[i].parent;
-          for (int j = 0; j < n_merge; ++j)
-            if (p == merge[j]) { runs_[i].parent = r0; break; }
+          if (runs_[p].sides != 0) continue;
+          int j = 0;
+          while (j < n_roots && votes_root[j] != p) ++j;
+          if (j == n_roots) continue;
+          reach = std::max({reach, std::fabs(static_cast<float>(runs_[i].x0) - sx),
+                            std::fabs(static_cast<float>(runs_[i].x1) - sx),
+                            std::fabs(static_cast<float>(runs_[i].y) - sy)});
         }
-        runs_[r0].area = area;
-        seed_root = r0;
+        if (detail::split_face_beyond_ring(n_pieces, piece_votes, border_votes, reach, area, r)) merge_pieces();
       }
     }
   }
@@ -1414,13 +1460,18 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
   // (faceless_retry_kept; else the first result, the mask with it). A region that fills its box
   // is left alone: it is the target (a can at 160 x 120
   // whose spot covers its width; a pen alone, its outline dented by the spot's halo).
-  if (!spot.found || !m.found || have_face_ || target_root_ < 0) return m;
+  // The same for a face too small to be the base of its region (detail::face_too_small: the region
+  // then stands, detail::merged_region), which the retry must cut down to a fraction of it: a
+  // rubber's white band under the spot, its blue ends joined to the table through a gap in the
+  // outline, the region the rubber and the box standing beside it (310 px of 39179).
+  const bool small_face = have_face_ && detail::face_too_small(seed_area_, m.area_px);
+  if (!spot.found || !m.found || (have_face_ && !small_face) || target_root_ < 0) return m;
   if (!detail::looks_several(m.area_px, m.short_px, m.long_px)) return m;
   Measurement m2 = m;
   m2.found = false;
   m2.reason = Reason::None;
   attempt(f, spot, kFacelessRetry * threshold, distance_m, m2);
-  if (faceless_retry_kept(spot, m, m2, have_face_)) m = m2;
+  if (faceless_retry_kept(spot, m, m2, have_face_, small_face)) m = m2;
   else attempt(f, spot, threshold, distance_m, m);
   return m;
 }

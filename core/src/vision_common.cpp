@@ -431,8 +431,11 @@ bool retry_leaked(const LaserSpot& spot, const Measurement& first, const Measure
 }
 
 bool faceless_retry_kept(const LaserSpot& spot, const Measurement& first, const Measurement& retry,
-                         bool retry_face) noexcept {
+                         bool retry_face, bool first_face) noexcept {
   if (!retry.found || is_spot_only(spot, retry.long_px)) return false;
+  if (first_face && !(static_cast<double>(retry.area_px) <
+                      detail::kSmallFaceRetryShrink * static_cast<double>(first.area_px)))
+    return false;
   if (retry_face) return true;
   return !retry.truncated && retry.area_px < first.area_px &&
          !detail::looks_several(retry.area_px, retry.short_px, retry.long_px);

@@ -467,6 +467,36 @@ TEST_CASE("looks like several objects: an L or a T of objects, not one object de
   CHECK_FALSE(cvs::detail::looks_several(10500, 100.0f, 100.0f));
 }
 
+TEST_CASE("the face beyond the halo's ring: pieces of a small object near the spot, not a cylinder's strips") {
+  using cvs::detail::split_face_beyond_ring;
+  const float r = 12.0f;  // the halo's outline radius under a rubber 58 px long at 0.3 m
+  // the rubber's two blue ends and its white band: 3 pieces holding 5 of the 8 points, 3 on the
+  // table; 788 px (5.5 r^2), none of their pixels more than 30 px (2.5 r) from the spot's centre
+  CHECK(split_face_beyond_ring(3, 5, 3, 30.0f, 788.0f, r));
+  // two pieces holding 4 points against 3 on the table
+  CHECK(split_face_beyond_ring(2, 4, 3, 30.0f, 600.0f, r));
+  // a single piece is no split face, and the table holding as many points wins
+  CHECK_FALSE(split_face_beyond_ring(1, 5, 3, 30.0f, 788.0f, r));
+  CHECK_FALSE(split_face_beyond_ring(2, 4, 4, 30.0f, 600.0f, r));
+  // fewer than 4 points in the pieces, with none on the table (the rest on edge pixels)
+  CHECK_FALSE(split_face_beyond_ring(2, 3, 0, 30.0f, 600.0f, r));
+  // the strips between a lying cylinder's shading bands reach far along it (6 r and more) ...
+  CHECK_FALSE(split_face_beyond_ring(3, 5, 0, 6.0f * r, 788.0f, r));
+  CHECK(split_face_beyond_ring(3, 5, 0, 3.0f * r, 788.0f, r));
+  // ... and its slivers at 0.5 m in dim light cover less than the halo's disc (2.9 r^2)
+  CHECK_FALSE(split_face_beyond_ring(3, 5, 0, 2.0f * r, 2.9f * r * r, r));
+  CHECK(split_face_beyond_ring(3, 5, 0, 2.0f * r, 3.0f * r * r, r));
+}
+
+TEST_CASE("a face too small to be its region's base: under 4 % of it") {
+  // a rubber's white band under the spot (310 px) in the region of the rubber and the box beside it
+  CHECK(cvs::detail::face_too_small(310, 39179));
+  // the rubber alone (its band is a fifth of it)
+  CHECK_FALSE(cvs::detail::face_too_small(310, 1600));
+  CHECK_FALSE(cvs::detail::face_too_small(400, 10000));
+  CHECK(cvs::detail::face_too_small(399, 10000));
+}
+
 TEST_CASE("a retry that leaked to the border loses to a first region as small as the halo") {
   // a rubber 18 px long at 0.5 m on marble, under a spot of 86 red pixels (core 15.7 px across):
   // the first attempt found it whole; the retry at a lower threshold ran through the marble's
@@ -534,6 +564,35 @@ TEST_CASE("a faceless retry is kept with a face, or without one when it is one s
   retry.found = false;
   retry.long_px = 126.0f;
   CHECK_FALSE(cvs::faceless_retry_kept(spot, first, retry, true));
+}
+
+TEST_CASE("a retry for a face too small for its region is kept when it cuts the region down") {
+  const cvs::LaserSpot spot{true, 320.0f, 240.0f, 55};
+  // the first region: a rubber 1.8 x 3.1 cm at 0.3 m joined to the box beside it (39179 px), the
+  // face under the spot its white band alone
+  cvs::Measurement first, retry;
+  first.found = true;
+  first.area_px = 39179;
+  first.short_px = 160.0f;
+  first.long_px = 291.0f;
+  // the retry at 2.5 times the threshold: the rubber alone, with a face (2106 px)
+  retry.found = true;
+  retry.area_px = 2106;
+  retry.short_px = 32.0f;
+  retry.long_px = 58.0f;
+  CHECK(cvs::faceless_retry_kept(spot, first, retry, /*retry_face=*/true, /*first_face=*/true));
+  // the same region read a little smaller (a box standing on edge, 6.9 of 7.2 cm) is not kept ...
+  retry.area_px = 36000;
+  retry.short_px = 150.0f;
+  retry.long_px = 288.0f;
+  CHECK_FALSE(cvs::faceless_retry_kept(spot, first, retry, true, true));
+  // ... though it would be after a faceless first attempt
+  CHECK(cvs::faceless_retry_kept(spot, first, retry, true, false));
+  // half the region or more is not a cut
+  retry.area_px = 19590;
+  CHECK_FALSE(cvs::faceless_retry_kept(spot, first, retry, true, true));
+  retry.area_px = 19589;
+  CHECK(cvs::faceless_retry_kept(spot, first, retry, true, true));
 }
 
 TEST_CASE("parts: a neck centred above the body joins however narrow; a speck of noise does not") {

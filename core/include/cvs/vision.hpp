@@ -151,9 +151,11 @@ bool retry_leaked(const LaserSpot& spot, const Measurement& first, const Measure
 /// S x L box (detail::looks_several says no). A lying pen 13 px thick at 0.5 m on a pale check
 /// tablecloth is all edge band at any threshold; at the first, the check's faint lines enclosed
 /// the table beside it (5 cm thick); at 2.5 times, the pen alone (1.0 x 11.5 cm). `retry_face`:
-/// the retry's spot has a face.
+/// the retry's spot has a face. `first_face`: the first one's spot had a face, too small to be the
+/// base of its region; the retry is then kept only below detail::kSmallFaceRetryShrink of the
+/// first region's area (a part of the region, not the same region read a little differently).
 bool faceless_retry_kept(const LaserSpot& spot, const Measurement& first, const Measurement& retry,
-                         bool retry_face) noexcept;
+                         bool retry_face, bool first_face = false) noexcept;
 
 /// Whether a region of mean colour `region` (B, G, R) beside ground of colour `ground` looks like
 /// the object's cast shadow on that ground: the same chromaticity, darker by a factor in

@@ -176,21 +176,62 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     int l = label_at(m.seed_x, m.seed_y);
     const float r = laser_spot_radius(spot);
     if (spot.found && (l == 0 || stats_.at<int>(l, cv::CC_STAT_AREA) <= 3.2f * r * r)) {
+      const int spot_label = l;
+      auto enclosed = [&](int lab) { return touches[static_cast<std::size_t>(lab)] == 0; };
+      // the portable backend's 8 points, a point on edge pixels looking up to `walk` px further out
+      // and one in an enclosed piece smaller than `min_piece` px counting for none
       std::vector<std::pair<int, int>> votes;
-      for (int k = 0; k < 8; ++k) {
-        const float a = 0.785398163f * static_cast<float>(k);
-        const int lk = label_at(m.seed_x + (r + 1.0f) * std::cos(a), m.seed_y + (r + 1.0f) * std::sin(a));
-        if (lk == 0 || lk == l) continue;
-        auto it = std::find_if(votes.begin(), votes.end(), [&](const std::pair<int, int>& v) { return v.first == lk; });
-        if (it == votes.end()) votes.emplace_back(lk, 1); else ++it->second;
-      }
+      auto vote = [&](int walk, float min_piece) {
+        votes.clear();
+        for (int k = 0; k < 8; ++k) {
+          const float a = 0.785398163f * static_cast<float>(k);
+          int lk = 0;
+          for (int d = 0; d <= walk && lk == 0; ++d)
+            lk = label_at(m.seed_x + (r + 1.0f + d) * std::cos(a), m.seed_y + (r + 1.0f + d) * std::sin(a));
+          if (lk == 0 || lk == spot_label) continue;
+          if (enclosed(lk) && static_cast<float>(stats_.at<int>(lk, cv::CC_STAT_AREA)) < min_piece) continue;
+          auto it = std::find_if(votes.begin(), votes.end(), [&](const std::pair<int, int>& v) { return v.first == lk; });
+          if (it == votes.end()) votes.emplace_back(lk, 1); else ++it->second;
+        }
+      };
+      auto pieces = [&](int& piece_votes) {
+        int n = 0;
+        piece_votes = 0;
+        for (const auto& vt : votes)
+          if (enclosed(vt.first)) { ++n; piece_votes += vt.second; }
+        return n;
+      };
+      // the enclosed pieces (and the spot's own little region) as one face, under the label of the
+      // piece that comes first in raster order
+      auto merge_pieces = [&]() {
+        std::vector<int> merge;
+        for (const auto& vt : votes)
+          if (enclosed(vt.first)) merge.push_back(vt.first);
+        if (spot_label > 0 && enclosed(spot_label)) merge.push_back(spot_label);
+        std::vector<std::uint8_t> in(static_cast<std::size_t>(n_bg), 0);
+        for (int lab : merge) in[static_cast<std::size_t>(lab)] = 1;
+        int l0 = 0, area = 0;
+        for (int y = 0; y < h && l0 == 0; ++y) {
+          const int* lr = labels_.ptr<int>(y);
+          for (int x = 0; x < w; ++x)
+            if (in[static_cast<std::size_t>(lr[x])]) { l0 = lr[x]; break; }
+        }
+        for (int lab : merge) area += stats_.at<int>(lab, cv::CC_STAT_AREA);
+        for (int y = 0; y < h; ++y) {
+          int* lr = labels_.ptr<int>(y);
+          for (int x = 0; x < w; ++x)
+            if (in[static_cast<std::size_t>(lr[x])]) lr[x] = l0;
+        }
+        stats_.at<int>(l0, cv::CC_STAT_AREA) = area;
+        l = l0;
+      };
+      vote(0, 0.0f);
       int best = -1, best_votes = 2;
       for (const auto& v : votes) if (v.second > best_votes) { best = v.first; best_votes = v.second; }
       int n_major = 0;  // enclosed pieces holding three points or more, none larger than kSplitPieceArea r^2
       for (const auto& v : votes) {
         if (v.second < 3) continue;
-        if (touches[static_cast<std::size_t>(v.first)] != 0 ||
-            stats_.at<int>(v.first, cv::CC_STAT_AREA) > detail::kSplitPieceArea * r * r) {
+        if (!enclosed(v.first) || stats_.at<int>(v.first, cv::CC_STAT_AREA) > detail::kSplitPieceArea * r * r) {
           n_major = 0;
           break;
         }
@@ -199,31 +240,26 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
       if (best > 0 && n_major < 2) {
         l = best;
       } else {
-        // the face split by the halo (the portable backend's note): the enclosed pieces as one
-        // face, under the label of the piece that comes first in raster order
-        std::vector<int> merge;
-        int v = 0;
-        for (const auto& vt : votes)
-          if (touches[static_cast<std::size_t>(vt.first)] == 0) { merge.push_back(vt.first); v += vt.second; }
-        if (merge.size() >= 2 && v >= detail::kSplitFaceVotes) {
-          if (l > 0 && touches[static_cast<std::size_t>(l)] == 0) merge.push_back(l);
-          std::vector<std::uint8_t> in(static_cast<std::size_t>(n_bg), 0);
-          for (int lab : merge) in[static_cast<std::size_t>(lab)] = 1;
-          int l0 = 0, area = 0;
-          for (int y = 0; y < h && l0 == 0; ++y) {
-            const int* lr = labels_.ptr<int>(y);
-            for (int x = 0; x < w; ++x)
-              if (in[static_cast<std::size_t>(lr[x])]) { l0 = lr[x]; break; }
-          }
-          for (int lab : merge) area += stats_.at<int>(lab, cv::CC_STAT_AREA);
-          for (int y = 0; y < h; ++y) {
-            int* lr = labels_.ptr<int>(y);
-            for (int x = 0; x < w; ++x)
-              if (in[static_cast<std::size_t>(lr[x])]) lr[x] = l0;
-          }
-          stats_.at<int>(l0, cv::CC_STAT_AREA) = area;
-          l = l0;
+        // the face split by the halo (the portable backend's note)
+        int piece_votes = 0;
+        if (pieces(piece_votes) >= 2 && piece_votes >= detail::kSplitFaceVotes) merge_pieces();
+      }
+      if (l == 0 || !enclosed(l)) {
+        // no face yet: the points beyond the ring (detail::split_face_beyond_ring)
+        vote(detail::kHaloWalkPx, detail::kRingPieceArea * r * r);
+        int piece_votes = 0, border_votes = 0;
+        const int n_pieces = pieces(piece_votes);
+        float reach = 0.0f, area = 0.0f;
+        for (const auto& vt : votes) {
+          if (!enclosed(vt.first)) { border_votes = std::max(border_votes, vt.second); continue; }
+          const int x0 = stats_.at<int>(vt.first, cv::CC_STAT_LEFT), y0 = stats_.at<int>(vt.first, cv::CC_STAT_TOP);
+          const int x1 = x0 + stats_.at<int>(vt.first, cv::CC_STAT_WIDTH) - 1;
+          const int y1 = y0 + stats_.at<int>(vt.first, cv::CC_STAT_HEIGHT) - 1;
+          reach = std::max({reach, std::fabs(static_cast<float>(x0) - m.seed_x), std::fabs(static_cast<float>(x1) - m.seed_x),
+                            std::fabs(static_cast<float>(y0) - m.seed_y), std::fabs(static_cast<float>(y1) - m.seed_y)});
+          area += static_cast<float>(stats_.at<int>(vt.first, cv::CC_STAT_AREA));
         }
+        if (detail::split_face_beyond_ring(n_pieces, piece_votes, border_votes, reach, area, r)) merge_pieces();
       }
     }
     const bool seed_enclosed = l > 0 && touches[static_cast<std::size_t>(l)] == 0;
@@ -785,14 +821,15 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     kept = attempt(threshold, m);
   }
   // the portable backend's attempt when the spot has no face and its region looks like more than
-  // one object
-  if (!spot.found || !kept.found || have_face_ || !have_target_) return kept;
+  // one object, or a face too small to be the base of its region
+  const bool small_face = have_face_ && detail::face_too_small(seed_area_, kept.area_px);
+  if (!spot.found || !kept.found || (have_face_ && !small_face) || !have_target_) return kept;
   if (!detail::looks_several(kept.area_px, kept.short_px, kept.long_px)) return kept;
   Measurement m2 = kept;
   m2.found = false;
   m2.reason = Reason::None;
   m2 = attempt(PortableVision::kFacelessRetry * threshold, m2);
-  if (faceless_retry_kept(spot, kept, m2, have_face_)) return m2;
+  if (faceless_retry_kept(spot, kept, m2, have_face_, small_face)) return m2;
   return attempt(threshold, m);
 }
 
