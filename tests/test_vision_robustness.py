@@ -497,3 +497,27 @@ def test_a_faceless_spot_on_a_region_that_does_not_fill_its_box_is_retried(backe
         assert m.short_m < 1.1 * f.truth.silhouette_short_m
         assert 0.6 * f.truth.silhouette_long_m < m.long_m < 1.1 * f.truth.silhouette_long_m
     assert _grasp_of(v, trial) == "LM"
+
+
+@pytest.mark.parametrize("backend", ["portable", "opencv"])
+def test_a_target_leaked_into_the_table_in_front_is_cut_at_its_base(backend):
+    # a rubber 1 x 1.5 cm at 0.30 m on a maze-patterned cloth (study seed): the cloth's grey
+    # lines have the rubber's shade, its lower outline has gaps, and in most frames the region
+    # under the spot is the rubber and the cloth in front of it down to the frame's bottom row
+    # (about 10 x 34 cm, the palmar large grasp). With the lens' height above the table known,
+    # the rows below the rubber's base are the table nearer than the ranger's echo: the region is
+    # cut where it spreads beside the base, and the rubber is what lies above.
+    trial = _study_frames("Rubber 1", 0.30, "textured", seed=46263656, n=10)
+    rig = {"vision": {"camera_height_m": sim.Rig().camera_height_m}}
+    v = cvs.Vision(CAM, config=rig, backend=backend)
+    blind = cvs.Vision(CAM, backend=backend)
+    leaked = 0
+    for f in trial.frames:
+        m = v.measure(f.image, f.truth.distance_m)
+        b = blind.measure(f.image, f.truth.distance_m)
+        assert m.found and m.seed_source == "laser" and not m.truncated
+        assert m.long_m < 0.045 and m.short_m < 0.03  # the rubber, perhaps with a sliver of cloth
+        leaked += b.found and b.long_m > 0.20
+    assert leaked >= 5  # without the table's geometry most frames are the cloth
+    assert _grasp_of(v, trial) == "B"
+    assert _grasp_of(blind, trial) != "B"

@@ -20,6 +20,7 @@
 #include "cvs/distance.hpp"
 #include "cvs/vision.hpp"
 #include "axes_refine.hpp"
+#include "ground.hpp"
 #include "parts.hpp"
 #include "slices.hpp"
 #include "shadows.hpp"
@@ -970,6 +971,32 @@ bool PortableVision::split_thin_part(std::int32_t root, int w, int h, float sx, 
   return core;
 }
 
+bool PortableVision::cut_below_base(std::int32_t& root, int w, int h, float sx, float sy, float distance_m) noexcept {
+  if (!(cfg_.camera_height_m > 0.0f) || root < 0) return true;
+  double row = 0.0, band = 0.0;
+  detail::base_row_band(cam_.fy, cam_.cy, cfg_.camera_height_m, distance_m, row, band);
+  float* width = prof_;  // one count per row; the profiles are filled later, by measure_target
+  std::fill(width, width + h, 0.0f);
+  int y0 = h, y1 = -1;
+  for (std::int32_t i = 0; i < n_runs_; ++i) {
+    const Run& r = runs_[i];
+    if (r.parent != root) continue;
+    width[r.y] += static_cast<float>(r.x1 - r.x0 + 1);
+    y0 = std::min(y0, static_cast<int>(r.y));
+    y1 = std::max(y1, static_cast<int>(r.y));
+  }
+  const int cut = detail::base_cut_row([&](int y) { return width[y]; }, y0, y1,
+                                       static_cast<int>(std::lround(sy)), row, band);
+  if (cut < 0) return true;
+  for (std::int32_t i = 0; i < n_runs_; ++i) {
+    const Run& r = runs_[i];
+    if (r.parent == root && r.y >= cut) clear_bits(work_a_ + static_cast<std::size_t>(r.y) * cur_words_, r.x0, r.x1);
+  }
+  if (!label_foreground(w, h)) return false;
+  root = pick_target(w, h, sx, sy);
+  return true;
+}
+
 void PortableVision::unsplit_thin_part(int h) noexcept {
   const std::size_t n = static_cast<std::size_t>(cur_words_) * h;
   for (std::size_t i = 0; i < n; ++i) work_a_[i] |= work_b_[i];
@@ -1518,6 +1545,11 @@ void PortableVision::attempt(const ImageView& f, const LaserSpot& spot, float th
       return;
     }
     root = pick_target(f.width, f.height, m.seed_x, m.seed_y);
+  }
+  if (!cut_below_base(root, f.width, f.height, m.seed_x, m.seed_y, distance_m)) {
+    m.reason = Reason::TooComplex;
+    n_runs_ = 0;
+    return;
   }
   if (root < 0) { m.reason = Reason::NoRegion; return; }
   stage_mark(6);

@@ -12,6 +12,7 @@
 #include "cvs/distance.hpp"
 #include "cvs/vision.hpp"
 #include "../src/axes_refine.hpp"
+#include "../src/ground.hpp"
 #include "../src/parts.hpp"
 #include "../src/slices.hpp"
 #include "../src/thin.hpp"
@@ -670,4 +671,37 @@ TEST_CASE("minimum-area direction: a square's answer does not depend on the quar
   const double c = cvs::detail::min_area_direction(-1.5707963267948966, 29.5, 29.5, each);
   CHECK(a == doctest::Approx(b));
   CHECK(a == doctest::Approx(c));
+}
+
+TEST_CASE("ground: a region reaching below the target's base is cut where it widens into the table") {
+  // the base row of a target 0.30 m away, the lens 8 cm above the table (fy 554.3, cy 239.5)
+  double row = 0.0, band = 0.0;
+  cvs::detail::base_row_band(554.3, 239.5, 0.08, 0.30, row, band);
+  CHECK(row == doctest::Approx(239.5 + 554.3 * 0.08 / 0.30));
+  CHECK(band == doctest::Approx(0.035 * 554.3 + 0.15 * 554.3 * 0.08 / 0.30));
+  // a rubber 26 px wide from row 360 to its base at 386, then the table in front, 400 px wide, to
+  // the frame's bottom row
+  auto rubber = [](int y) { return y <= 386 ? 26 : 400; };
+  CHECK(cvs::detail::base_cut_row(rubber, 360, 479, 372, row, band) == 387);
+  // the same rubber alone ends within the band: nothing to cut
+  CHECK(cvs::detail::base_cut_row(rubber, 360, 386, 372, row, band) == -1);
+  // a leak that widens only far below the band (the rubber's own rows go on): no cut
+  auto late = [&](int y) { return y <= static_cast<int>(row + band) + 5 ? 26 : 400; };
+  CHECK(cvs::detail::base_cut_row(late, 360, 479, 372, row, band) == -1);
+  // a widening above the band is the target's own shape (a bottle's body below the neck the spot
+  // is on), and so is a gradual one within it (a cone): no cut
+  auto bottle = [](int y) { return y < 200 ? 30 : (y <= 386 ? 120 : 400); };
+  CHECK(cvs::detail::base_cut_row(bottle, 100, 479, 150, row, band) == 387);
+  auto cone = [](int y) { return 60 + (y - 300) / 2; };
+  CHECK(cvs::detail::base_cut_row(cone, 300, 479, 320, row, band) == -1);
+  // the table joined at a rubber's lower corners spreads beside it over some rows: the cut is
+  // where the region grows past twice its width at the spot, with two rows to confirm it
+  auto spread = [](int y) { return y < 356 ? 60 : 60 + 40 * (y - 356); };
+  CHECK(cvs::detail::base_cut_row(spread, 340, 479, 354, row, band) == 358);
+  // one wide row is noise, two in succession are the table
+  auto speck = [](int y) { return y == 390 ? 300 : (y <= 395 ? 26 : 400); };
+  CHECK(cvs::detail::base_cut_row(speck, 360, 479, 372, row, band) == 396);
+  // a long misread (the wall at 0.85 m) puts the base row above the spot: no cut below it
+  cvs::detail::base_row_band(554.3, 239.5, 0.08, 0.85, row, band);
+  CHECK(cvs::detail::base_cut_row(rubber, 360, 479, 372, row, band) == -1);
 }

@@ -11,6 +11,7 @@
 #include "cvs/distance.hpp"
 #include "cvs/vision.hpp"
 #include "../axes_refine.hpp"
+#include "../ground.hpp"
 #include "../parts.hpp"
 #include "../slices.hpp"
 #include "../shadows.hpp"
@@ -37,6 +38,7 @@ class OpenCvVision final : public VisionEngine {
   std::vector<PortableVision::Run> part_runs_;    // non-edge runs, .parent = label
   std::vector<detail::Span> parts_u_;             // the target's parts: span per row
   std::vector<detail::HullPt> hull_pts_;
+  std::vector<int> row_width_;  // the target's pixels per row (the cut below its base)
   bool grouped_ = false, seed_enclosed_ = false;
   long seed_area_ = 0;
   detail::PartsGrown parts_{0, 0, 0};  // what grow_parts found: the foreign face, the union's area
@@ -440,6 +442,30 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
         std::uint8_t* row = fg_.ptr<std::uint8_t>(y);
         for (int x = 0; x < w; ++x)
           if (x1 < 0 || x < x0 || x > x1) row[x] = 0;
+      }
+      label = pick();
+    }
+  }
+  if (label > 0 && cfg_.camera_height_m > 0.0f) {
+    // the table in front of the target (the portable backend's cut_below_base, core/src/ground.hpp)
+    double row = 0.0, band = 0.0;
+    detail::base_row_band(cam_.fy, cam_.cy, cfg_.camera_height_m, distance_m, row, band);
+    const int y0 = stats_.at<int>(label, cv::CC_STAT_TOP), y1 = y0 + stats_.at<int>(label, cv::CC_STAT_HEIGHT) - 1;
+    row_width_.assign(static_cast<std::size_t>(h), 0);
+    for (int y = y0; y <= y1; ++y) {
+      const int* l = labels_.ptr<int>(y);
+      int n = 0;
+      for (int x = 0; x < w; ++x) n += l[x] == label;
+      row_width_[static_cast<std::size_t>(y)] = n;
+    }
+    const int cut = detail::base_cut_row([&](int y) { return row_width_[static_cast<std::size_t>(y)]; }, y0, y1,
+                                         static_cast<int>(std::lround(m.seed_y)), row, band);
+    if (cut >= 0) {
+      for (int y = cut; y <= y1; ++y) {
+        const int* l = labels_.ptr<int>(y);
+        std::uint8_t* o = fg_.ptr<std::uint8_t>(y);
+        for (int x = 0; x < w; ++x)
+          if (l[x] == label) o[x] = 0;
       }
       label = pick();
     }
