@@ -209,8 +209,8 @@ _VISION: dict = {}
 def _vision(backend: str, ranger: bool = False):
     """The vision engine of the study (one per backend and distance kind, kept per process), set
     up for the simulated rig: the lens at Rig.camera_height_m above the table ([vision]
-    camera_height_m: the base's row checks the distance). ``ranger``: the distances are the
-    simulated SRF04's calibrated readings, ranges from its transducer beside the lens
+    camera_height_m: the base's row checks the distance and bounds the region). ``ranger``: the
+    distances are the simulated SRF04's calibrated readings, ranges from its transducer beside the lens
     (SRF04.offset_cam; its z offset is in the plate calibration's zero), sized at the depth of
     the target's centroid at that range ([vision] ranger_parallax)."""
     key = (backend, ranger)
