@@ -414,6 +414,20 @@ def test_a_jar_keeps_its_lid_when_the_lid_is_close_above_it(backend):
         assert m.long_m == pytest.approx(f.truth.silhouette_long_m, rel=0.08)
 
 
+def _each_frame_a_small_target(trial, v, rel_long, short_low):
+    """Each frame measured from the laser spot, clear of the frame border, L within `rel_long` of
+    its silhouette and S between `short_low` and 1.15 times it (a rubber's few pixels across are
+    much of them edge band)."""
+    ms = []
+    for f in trial.frames:
+        m = v.measure(f.image, f.truth.distance_m)
+        assert m.found and m.seed_source == "laser" and not m.truncated
+        assert m.long_m == pytest.approx(f.truth.silhouette_long_m, rel=rel_long)
+        assert short_low * f.truth.silhouette_short_m < m.short_m < 1.15 * f.truth.silhouette_short_m
+        ms.append(m)
+    return ms
+
+
 @pytest.mark.parametrize("backend", ["portable", "opencv"])
 def test_a_target_as_small_as_the_halo_is_not_traded_for_a_retry_that_leaked(backend):
     # a rubber 1.3 x 1.5 cm at 0.50 m on marble under a brick wall (study seed): the wall sets a
@@ -422,12 +436,8 @@ def test_a_target_as_small_as_the_halo_is_not_traded_for_a_retry_that_leaked(bac
     # veins into the frame border (30 x 59 cm, the palmar large grasp). The first region stands.
     trial = _study_frames("Rubber 1", 0.50, "textured", seed=741786462, n=4)
     v = cvs.Vision(CAM, backend=backend)
-    for f in trial.frames:
-        m = v.measure(f.image, f.truth.distance_m)
-        assert m.found and m.seed_source == "laser" and not m.truncated
+    for m in _each_frame_a_small_target(trial, v, rel_long=0.15, short_low=0.6):
         assert m.edge_threshold > 4 * v.config.vision.edge_threshold_min  # the first attempt's
-        assert m.long_m == pytest.approx(f.truth.silhouette_long_m, rel=0.15)
-        assert 0.6 * f.truth.silhouette_short_m < m.short_m < 1.15 * f.truth.silhouette_short_m
     assert _grasp_of(v, trial) == "B"
 
 
@@ -441,12 +451,8 @@ def test_a_face_the_halo_cut_into_pieces_is_found_beyond_its_ring(backend):
     # further out along each ray the pieces hold more points than the table: they are the face.
     trial = _study_frames("Rubber 2", 0.30, "clutter", seed=2884892088, n=4)
     v = cvs.Vision(CAM, backend=backend)
-    for f in trial.frames:
-        m = v.measure(f.image, f.truth.distance_m)
-        assert m.found and m.seed_source == "laser" and not m.truncated
+    for m in _each_frame_a_small_target(trial, v, rel_long=0.10, short_low=0.7):
         assert m.edge_threshold == pytest.approx(v.config.vision.edge_threshold_min)  # no retry
-        assert m.long_m == pytest.approx(f.truth.silhouette_long_m, rel=0.10)
-        assert 0.7 * f.truth.silhouette_short_m < m.short_m < 1.15 * f.truth.silhouette_short_m
     assert _grasp_of(v, trial) == "B"
 
 
@@ -460,11 +466,7 @@ def test_a_face_too_small_for_its_region_is_retried(backend):
     # alone (about 2100 px of 39000), and is kept.
     trial = _study_frames("Rubber 2", 0.30, "clutter", seed=3836784031, n=8)
     v = cvs.Vision(CAM, backend=backend)
-    for f in trial.frames:
-        m = v.measure(f.image, f.truth.distance_m)
-        assert m.found and m.seed_source == "laser" and not m.truncated
-        assert m.long_m == pytest.approx(f.truth.silhouette_long_m, rel=0.10)
-        assert 0.7 * f.truth.silhouette_short_m < m.short_m < 1.15 * f.truth.silhouette_short_m
+    _each_frame_a_small_target(trial, v, rel_long=0.10, short_low=0.7)
     assert _grasp_of(v, trial) == "B"
 
 

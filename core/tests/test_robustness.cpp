@@ -529,19 +529,24 @@ TEST_CASE("a retry that leaked to the border loses to a first region as small as
   CHECK_FALSE(cvs::retry_leaked(spot, first, retry, true));
 }
 
+namespace {
+// a region found: its area and its S x L box [px]
+cvs::Measurement region(long area_px, float short_px, float long_px) {
+  cvs::Measurement m;
+  m.found = true;
+  m.area_px = area_px;
+  m.short_px = short_px;
+  m.long_px = long_px;
+  return m;
+}
+}  // namespace
+
 TEST_CASE("a faceless retry is kept with a face, or without one when it is one smaller object") {
   const cvs::LaserSpot spot{true, 320.0f, 240.0f, 30};  // the halo's outline: 23.6 px across at most
   // the first region: a lying pen 13 px thick joined to the table beside it, 10638 px
-  cvs::Measurement first, retry;
-  first.found = true;
-  first.area_px = 10638;
-  first.short_px = 56.0f;
-  first.long_px = 208.0f;
+  const cvs::Measurement first = region(10638, 56.0f, 208.0f);
   // the retry: the pen alone, 1782 px in its 12 x 126 px box (its edge band included), no face
-  retry.found = true;
-  retry.area_px = 1782;
-  retry.short_px = 12.0f;
-  retry.long_px = 126.0f;
+  cvs::Measurement retry = region(1782, 12.0f, 126.0f);
   CHECK(cvs::faceless_retry_kept(spot, first, retry, /*retry_face=*/false));
   // with a face it is kept whatever its shape
   retry.area_px = 1000;
@@ -571,16 +576,9 @@ TEST_CASE("a retry for a face too small for its region is kept when it cuts the 
   const cvs::LaserSpot spot{true, 320.0f, 240.0f, 55};
   // the first region: a rubber 1.8 x 3.1 cm at 0.3 m joined to the box beside it (39179 px), the
   // face under the spot its white band alone
-  cvs::Measurement first, retry;
-  first.found = true;
-  first.area_px = 39179;
-  first.short_px = 160.0f;
-  first.long_px = 291.0f;
+  const cvs::Measurement first = region(39179, 160.0f, 291.0f);
   // the retry at 2.5 times the threshold: the rubber alone, with a face (2106 px)
-  retry.found = true;
-  retry.area_px = 2106;
-  retry.short_px = 32.0f;
-  retry.long_px = 58.0f;
+  cvs::Measurement retry = region(2106, 32.0f, 58.0f);
   CHECK(cvs::faceless_retry_kept(spot, first, retry, /*retry_face=*/true, /*first_face=*/true));
   // the same region read a little smaller (a box standing on edge, 6.9 of 7.2 cm) is not kept ...
   retry.area_px = 36000;
