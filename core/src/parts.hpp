@@ -78,6 +78,11 @@ inline bool face_too_small(long face_area, long area) {
   return static_cast<double>(face_area) < kMinFaceFraction * static_cast<double>(area);
 }
 
+/// split_face_beyond_ring's vote alone, which needs no scan of the pieces' pixels.
+inline bool ring_face_votes(int pieces, int piece_votes, int border_votes) {
+  return pieces >= 2 && piece_votes >= kRingFaceVotes && piece_votes > border_votes;
+}
+
 /// Whether the enclosed pieces just beyond the halo's edge ring are the face under the spot, when
 /// the 8 points at r + 1 px from its centre found none (no enclosed region holds three, or a region
 /// reaching the frame border does): each point on edge pixels looked up to kHaloWalkPx further
@@ -93,8 +98,8 @@ inline bool face_too_small(long face_area, long area) {
 /// along it (6 to 9 r), and the slivers of one at 0.5 m in dim light cover 1.5 to 2.9 r^2.
 inline bool split_face_beyond_ring(int pieces, int piece_votes, int border_votes, float reach_px, float area_px,
                                    float r) {
-  return pieces >= 2 && piece_votes >= kRingFaceVotes && piece_votes > border_votes &&
-         reach_px <= kRingFaceReach * r && area_px >= kRingFaceArea * r * r;
+  return ring_face_votes(pieces, piece_votes, border_votes) && reach_px <= kRingFaceReach * r &&
+         area_px >= kRingFaceArea * r * r;
 }
 
 /// The span of row y widened by the edge band: the union of the spans of rows y - b .. y + b,
@@ -123,7 +128,7 @@ inline void band_span(const Span* u, int h, int y, int b, int& x0, int& x1) {
 inline bool merged_region(bool border_from_enclosed, double solidity, long area, long face_area, long union_area,
                           long foreign_area, long frame_area) {
   if (border_from_enclosed) return true;
-  if (static_cast<double>(union_area) >= kMinFaceFraction * static_cast<double>(area) &&
+  if (!face_too_small(union_area, area) &&
       static_cast<double>(foreign_area) >= kForeignFraction * static_cast<double>(union_area))
     return true;
   if (face_too_small(face_area, area))

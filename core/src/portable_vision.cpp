@@ -701,7 +701,7 @@ bool PortableVision::label_background(const ImageView& f, const LaserSpot& spot,
       const int n_pieces = pieces(piece_votes);
       for (int j = 0; j < n_roots; ++j)
         if (runs_[votes_root[j]].sides != 0) border_votes = std::max(border_votes, votes[j]);
-      if (n_pieces >= 2 && piece_votes >= detail::kRingFaceVotes && piece_votes > border_votes) {
+      if (detail::ring_face_votes(n_pieces, piece_votes, border_votes)) {  // before the pieces' scan
         float reach = 0.0f, area = 0.0f;
         for (int j = 0; j < n_roots; ++j)
           if (runs_[votes_root[j]].sides == 0) area += static_cast<float>(runs_[votes_root[j]].area);
