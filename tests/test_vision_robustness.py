@@ -523,3 +523,28 @@ def test_a_target_leaked_into_the_table_in_front_is_cut_at_its_base(backend):
     assert leaked >= 5  # without the table's geometry most frames are the cloth
     assert _grasp_of(v, trial) == "B"
     assert _grasp_of(blind, trial) != "B"
+
+
+@pytest.mark.parametrize("backend", ["portable", "opencv"])
+def test_a_target_joined_to_the_object_behind_it_is_cut_below_that_object(backend):
+    # a rubber 1.5 x 3 cm at 0.50 m in clutter (study seed): the can and the board standing behind
+    # it rise over its top, and their outlines meet the rubber's, so the region under the spot is
+    # the rubber and both of them (about 10 x 13 cm, the palmar large grasp). Above the spot the
+    # region widens abruptly from the rubber's 18 px to the others' width: it is cut there, and the
+    # rubber is what lies below.
+    trial = _study_frames("Rubber 2", 0.50, "clutter", seed=580289074, n=10)
+    rig = {"vision": {"camera_height_m": sim.Rig().camera_height_m}}
+    v = cvs.Vision(CAM, config=rig, backend=backend)
+    blind = cvs.Vision(CAM, backend=backend)
+    rubber = 0
+    for f in trial.frames:
+        m = v.measure(f.image, f.truth.distance_m)
+        b = blind.measure(f.image, f.truth.distance_m)
+        assert m.found and m.seed_source == "laser" and not m.truncated
+        assert m.long_m < 0.8 * b.long_m  # never more than without the cut
+        rubber += 0.025 < m.long_m < 0.04 and m.short_m < 0.02
+        assert b.found and b.long_m > 0.10  # without the table's geometry: the rubber and the others
+    # in a few frames the rubber is also joined to the box lying beside it, which no row cut parts
+    assert rubber >= 7
+    assert _grasp_of(v, trial) == "B"
+    assert _grasp_of(blind, trial) != "B"

@@ -12,6 +12,18 @@
 // moves every row by fy * tan) and its height (some percent); a region that only reaches into
 // the band, or does not widen so within it (a bottle's body under its neck), is left alone. A
 // long misread (the wall behind) puts the base row above the spot, where no cut is sought.
+//
+// Above the spot the same widening marks another object: one standing behind the target rises
+// over its top, and where it joined the target's outline (the two edge bands meet) the region
+// widens abruptly from the target's width to the other's (a rubber at 0.5 m under the can behind
+// it, 18 px wide below and 110 above). Objects are not twice as wide anywhere above the row the
+// spot is on as they are there: a bottle narrows to its neck, a cup's rim is a little wider, a
+// ball is widest at its middle, where the spot is aimed; so the region is cut below the first
+// row above the spot from which two successive rows are wider than kBaseWidening times the
+// region at the spot (top_cut_row). An object behind and as wide as the target at the spot's
+// rows (the two side by side), or narrower than it, is left to the parts stage. Only on a plain
+// ground (the threshold at its floor): on a textured one the region's rows are ragged with the
+// texture's cells that joined it, and a bottle at 0.5 m on a check cloth lost its body so.
 #pragma once
 
 #include <algorithm>
@@ -56,6 +68,25 @@ int base_cut_row(Width&& width, int y0, int y1, int sy, double row, double band)
     if (w0 > spread && w1 > spread && static_cast<double>(width(y - 1)) <= spread) return y;
     const double abrupt = kBaseWidening * static_cast<double>(width(y - kBaseAboveRows));
     if (w0 > abrupt && w1 > abrupt) return y;
+  }
+  return -1;
+}
+
+/// The last row of the region to cut away above the target (the rows from y0 to it go), or -1
+/// for none. `width`, y0, y1, sy: as for base_cut_row. The cut is at the first row above the spot
+/// from which two successive rows, going up, are more than kBaseWidening times as wide as the
+/// region at the spot where the row below is not.
+template <class Width>
+int top_cut_row(Width&& width, int y0, int y1, int sy) {
+  if (sy < y0 || sy > y1) return -1;
+  int at_spot = 0;
+  for (int y = std::max(y0, sy - kBaseSpotRows); y <= std::min(y1, sy + kBaseSpotRows); ++y)
+    at_spot = std::max(at_spot, static_cast<int>(width(y)));
+  const double spread = kBaseWidening * at_spot;
+  for (int y = std::min(y1 - 1, sy - kBaseSpotRows - 1); y > y0; --y) {
+    if (static_cast<double>(width(y)) > spread && static_cast<double>(width(y - 1)) > spread &&
+        static_cast<double>(width(y + 1)) <= spread)
+      return y;
   }
   return -1;
 }

@@ -985,12 +985,14 @@ bool PortableVision::cut_below_base(std::int32_t& root, int w, int h, float sx, 
     y0 = std::min(y0, static_cast<int>(r.y));
     y1 = std::max(y1, static_cast<int>(r.y));
   }
-  const int cut = detail::base_cut_row([&](int y) { return width[y]; }, y0, y1,
-                                       static_cast<int>(std::lround(sy)), row, band);
-  if (cut < 0) return true;
+  const int iy = static_cast<int>(std::lround(sy));
+  const int cut = detail::base_cut_row([&](int y) { return width[y]; }, y0, y1, iy, row, band);
+  const int top = plain_ground_ ? detail::top_cut_row([&](int y) { return width[y]; }, y0, y1, iy) : -1;
+  if (cut < 0 && top < 0) return true;
   for (std::int32_t i = 0; i < n_runs_; ++i) {
     const Run& r = runs_[i];
-    if (r.parent == root && r.y >= cut) clear_bits(work_a_ + static_cast<std::size_t>(r.y) * cur_words_, r.x0, r.x1);
+    if (r.parent == root && ((cut >= 0 && r.y >= cut) || r.y <= top))
+      clear_bits(work_a_ + static_cast<std::size_t>(r.y) * cur_words_, r.x0, r.x1);
   }
   if (!label_foreground(w, h)) return false;
   root = pick_target(w, h, sx, sy);

@@ -703,3 +703,31 @@ TEST_CASE("ground: a region reaching below the target's base is cut where it wid
   cvs::detail::base_row_band(554.3, 239.5, 0.08, 0.85, row, band);
   CHECK(cvs::detail::base_cut_row(rubber, 360, 479, 372, row, band) == -1);
 }
+
+TEST_CASE("ground: a region that widens above the spot is cut below the object behind the target") {
+  // a rubber 18 px wide from row 312 to 330, the spot at 322; the can behind it joined at the
+  // rubber's top, 110 px wide from row 150 to 311
+  auto rubber = [](int y) { return y >= 312 ? 18 : 110; };
+  CHECK(cvs::detail::top_cut_row(rubber, 150, 330, 322) == 311);
+  // the rubber alone: nothing to cut
+  CHECK(cvs::detail::top_cut_row(rubber, 312, 330, 322) == -1);
+  // a bottle narrows to its neck above the spot and a cup's rim is a little wider: no cut
+  auto bottle = [](int y) { return y < 200 ? 30 : 120; };
+  CHECK(cvs::detail::top_cut_row(bottle, 100, 400, 300) == -1);
+  auto cup = [](int y) { return 100 + (300 - y) / 5; };
+  CHECK(cvs::detail::top_cut_row(cup, 200, 300, 280) == -1);
+  // a ball is widest at its middle, where the spot is aimed: no cut
+  auto ball = [](int y) {
+    const double r = 60.0, dy = y - 240.0;
+    return static_cast<int>(2.0 * std::sqrt(std::max(0.0, r * r - dy * dy)));
+  };
+  CHECK(cvs::detail::top_cut_row(ball, 180, 300, 240) == -1);
+  // one wide row is noise (an edge band's speck), two in succession are the other object
+  auto speck = [](int y) { return y == 300 ? 200 : (y >= 290 ? 18 : 110); };
+  CHECK(cvs::detail::top_cut_row(speck, 150, 330, 322) == 289);
+  // a widening within the spot's own rows is the region at the spot: no cut
+  auto near = [](int y) { return y >= 321 ? 18 : 110; };
+  CHECK(cvs::detail::top_cut_row(near, 150, 330, 322) == -1);
+  // a spot outside the region's rows: nothing is cut
+  CHECK(cvs::detail::top_cut_row(rubber, 150, 330, 340) == -1);
+}

@@ -447,7 +447,8 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     }
   }
   if (label > 0 && cfg_.camera_height_m > 0.0f) {
-    // the table in front of the target (the portable backend's cut_below_base, core/src/ground.hpp)
+    // the table in front of the target and another object above it (the portable backend's
+    // cut_below_base, core/src/ground.hpp)
     double row = 0.0, band = 0.0;
     detail::base_row_band(cam_.fy, cam_.cy, cfg_.camera_height_m, distance_m, row, band);
     const int y0 = stats_.at<int>(label, cv::CC_STAT_TOP), y1 = y0 + stats_.at<int>(label, cv::CC_STAT_HEIGHT) - 1;
@@ -458,15 +459,21 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
       for (int x = 0; x < w; ++x) n += l[x] == label;
       row_width_[static_cast<std::size_t>(y)] = n;
     }
-    const int cut = detail::base_cut_row([&](int y) { return row_width_[static_cast<std::size_t>(y)]; }, y0, y1,
-                                         static_cast<int>(std::lround(m.seed_y)), row, band);
-    if (cut >= 0) {
-      for (int y = cut; y <= y1; ++y) {
-        const int* l = labels_.ptr<int>(y);
-        std::uint8_t* o = fg_.ptr<std::uint8_t>(y);
-        for (int x = 0; x < w; ++x)
-          if (l[x] == label) o[x] = 0;
-      }
+    auto width = [&](int y) { return row_width_[static_cast<std::size_t>(y)]; };
+    const int iy = static_cast<int>(std::lround(m.seed_y));
+    const int cut = detail::base_cut_row(width, y0, y1, iy, row, band);
+    const int top = threshold <= cfg_.edge_threshold_min ? detail::top_cut_row(width, y0, y1, iy) : -1;
+    if (cut >= 0 || top >= 0) {
+      auto clear = [&](int ya, int yb) {
+        for (int y = ya; y <= yb; ++y) {
+          const int* l = labels_.ptr<int>(y);
+          std::uint8_t* o = fg_.ptr<std::uint8_t>(y);
+          for (int x = 0; x < w; ++x)
+            if (l[x] == label) o[x] = 0;
+        }
+      };
+      if (cut >= 0) clear(cut, y1);
+      if (top >= 0) clear(y0, top);
       label = pick();
     }
   }
