@@ -264,6 +264,7 @@ void bind_vision(nb::module_& m) {
       },
       nb::arg("readings"), nb::arg("min_m"), nb::arg("max_m"),
       "The distance most readings agree on (cvs/distance.hpp): (ok, distance_m, n_agree, agrees[i]).");
+  m.attr("MEDIAN_MIN_WHOLE") = cvs::MedianFilter<1>::kMinWhole;  // whole frames that outvote those at the border
   m.attr("has_opencv") =
 #if defined(CVS_HAVE_OPENCV)
       true;

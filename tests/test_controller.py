@@ -168,6 +168,7 @@ def test_rolling_decision_rescales_frames_measured_at_a_wall_echo():
         short_m: float
         long_m: float
         distance_m: float
+        truncated: bool = False
 
     ctl = Controller(emg=VirtualEmg(PROFILE), vision=None, hand=None)
     right = [M(True, 0.060, 0.061, 0.50) for _ in range(4)]
@@ -179,3 +180,34 @@ def test_rolling_decision_rescales_frames_measured_at_a_wall_echo():
                      config={"vision": {"distance_consensus": False}})
     est_off = off._decide([_Timed(float(i), m) for i, m in enumerate(right + wall)])
     assert est_off.short_m > 0.09  # the wall's frames are the majority
+
+
+def test_rolling_decision_leaves_out_frames_at_the_border_as_the_core_does():
+    # three frames of a rubber 2 x 3 cm, seven of the cloth it leaked into, which reach the frame's
+    # border: the whole frames decide, in the controller's median as in Vision.estimate's
+    # (cvs::MedianFilter); two whole frames of ten do not
+    from dataclasses import dataclass
+
+    from cvs_embedded import _core
+    from cvs_embedded.controller import _Timed
+
+    @dataclass
+    class M:
+        found: bool
+        short_m: float
+        long_m: float
+        distance_m: float
+        truncated: bool
+
+    ctl = Controller(emg=VirtualEmg(PROFILE), vision=None, hand=None)
+    assert _core.MEDIAN_MIN_WHOLE == 3
+
+    def frames(whole):
+        return [_Timed(float(i), M(True, 0.02, 0.03, 0.5, False) if i < whole else M(True, 0.16, 0.58, 0.5, True))
+                for i in range(10)]
+
+    est = ctl._decide(frames(3))
+    assert (est.short_m, est.long_m, str(est.grasp), est.n_valid) == (0.02, 0.03, "B", 10)
+    est = ctl._decide(frames(2))
+    assert est.short_m == pytest.approx(0.16) and str(est.grasp) == "PL"
+    assert ctl._decide(frames(0)).short_m == pytest.approx(0.16)  # all at the border: all count

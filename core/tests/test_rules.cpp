@@ -96,6 +96,40 @@ TEST_CASE("median filter skips frames where nothing was found") {
   CHECK(mf.decide(t, 7).grasp == Grasp::None);  // too few valid frames
 }
 
+TEST_CASE("median filter leaves out the frames at the border when enough are whole") {
+  const cvs::RuleTable t = defaults();
+  cvs::Measurement m;
+  m.found = true;
+  // a rubber 2 x 3 cm in three frames, the cloth it leaked into (16 x 58 cm, at the border) in seven
+  auto offer = [&](cvs::MedianFilter<10>& mf, int whole) {
+    for (int i = 0; i < 10; ++i) {
+      m.truncated = i >= whole;
+      m.short_m = m.truncated ? 0.16f : 0.02f;
+      m.long_m = m.truncated ? 0.58f : 0.03f;
+      mf.offer(m);
+    }
+  };
+  cvs::MedianFilter<10> three;
+  offer(three, 3);
+  cvs::Decision d = three.decide(t);
+  CHECK(d.n_valid == 10);
+  CHECK(d.short_m == doctest::Approx(0.02f));
+  CHECK(d.long_m == doctest::Approx(0.03f));
+  CHECK(d.grasp == Grasp::B);
+  // two whole frames do not outvote eight: the median of all ten
+  cvs::MedianFilter<10> two;
+  offer(two, 2);
+  d = two.decide(t);
+  CHECK(d.short_m == doctest::Approx(0.16f));
+  CHECK(d.grasp == Grasp::PL);
+  // every frame at the border (a tall bottle the frame cuts): all of them count
+  cvs::MedianFilter<10> none;
+  offer(none, 0);
+  CHECK(none.decide(t).short_m == doctest::Approx(0.16f));
+  // min_valid counts every valid frame, not only the whole ones
+  CHECK(three.decide(t, 10).grasp == Grasp::B);
+}
+
 TEST_CASE("median filter is a ring: the oldest measurement leaves") {
   const cvs::RuleTable t = defaults();
   cvs::MedianFilter<3> mf;

@@ -102,6 +102,7 @@ class _WarmMeasurement:
     short_m: float = 0.05
     long_m: float = 0.10
     distance_m: float = 0.30
+    truncated: bool = False
 
 
 @dataclass
@@ -280,6 +281,11 @@ class Controller:
                     if not agree[i] and m.distance_m > 0:
                         shorts[i] *= d_c / m.distance_m
                         longs[i] *= d_c / m.distance_m
+        whole = [not m.truncated for m in valid]
+        if _core.MEDIAN_MIN_WHOLE <= sum(whole) < n_valid:
+            # the frames whose region reached the border leaked (cvs::MedianFilter, median.hpp)
+            shorts = [x for x, w in zip(shorts, whole) if w]
+            longs = [x for x, w in zip(longs, whole) if w]
         s = float(np.median(shorts))
         l = float(np.median(longs))
         try:
