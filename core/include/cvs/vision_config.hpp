@@ -82,7 +82,8 @@ struct VisionConfig {
   /// target is sized at the base depth instead. A coarse check: the hand's height and pitch vary
   /// by some percent, so the base depth only overrules a distance that is far out; and only a
   /// long one (checked_depth says why). A region reaching well below that row has leaked into
-  /// the table in front and is cut where it widens near it (core/src/ground.hpp).
+  /// the table in front and is cut where it widens near it; on a plain ground, one widening to
+  /// twice its width above the spot is cut below the object behind the target (core/src/ground.hpp).
   float camera_height_m = 0.0f;
   float base_check_ratio = 1.5f;
   /// The ranger's transducer in camera axes (x right, y down, z forward) [m], each within 0.5 m;
