@@ -519,10 +519,13 @@ def test_a_target_leaked_into_the_table_in_front_is_cut_at_its_base(backend):
         b = blind.measure(f.image, f.truth.distance_m)
         assert m.found and m.seed_source == "laser" and not m.truncated
         assert m.long_m < 0.045 and m.short_m < 0.03  # the rubber, perhaps with a sliver of cloth
-        leaked += b.found and b.long_m > 0.20
+        if b.found and b.long_m > 0.20:
+            leaked += 1
+            assert b.truncated  # the cloth runs to the frame's border
     assert leaked >= 5  # without the table's geometry most frames are the cloth
     assert _grasp_of(v, trial) == "B"
-    assert _grasp_of(blind, trial) != "B"
+    # ... and the median then leaves out the frames at the border (its whole frames are the rubber)
+    assert _grasp_of(blind, trial) == "B"
 
 
 @pytest.mark.parametrize("backend", ["portable", "opencv"])
