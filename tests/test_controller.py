@@ -3,6 +3,7 @@ and the hand driver talking to the firmware simulator as its own process over a 
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
@@ -26,6 +27,19 @@ except FileNotFoundError:  # pragma: no cover
     pytest.skip("cvs-firmware-sim not built (pip install . builds it)", allow_module_level=True)
 
 CAM = cvs.Camera().scaled(320, 240)
+
+
+@dataclass
+class _M:
+    """What Controller._decide reads of a measurement."""
+    found: bool
+    short_m: float
+    long_m: float
+    distance_m: float
+    truncated: bool = False
+
+
+
 PROFILE = SubjectProfile(flexor_gain_v=0.8, extensor_gain_v=0.8, noise_v=0.005, crosstalk=0.05, fatigue_per_s=0.0)
 EMG = EmgParams(flexor_on=0.08, flexor_off=0.05, extensor_on=0.08, extensor_off=0.05)
 
@@ -158,21 +172,11 @@ def test_controller_rejects_mismatched_configuration(hand):
 def test_rolling_decision_rescales_frames_measured_at_a_wall_echo():
     # the decision itself: four frames read the target at 0.50 m, three read the wall at 0.86 m and
     # are sized 1.72 times too large; the consensus scales them back before the median
-    from dataclasses import dataclass
-
     from cvs_embedded.controller import _Timed
 
-    @dataclass
-    class M:
-        found: bool
-        short_m: float
-        long_m: float
-        distance_m: float
-        truncated: bool = False
-
     ctl = Controller(emg=VirtualEmg(PROFILE), vision=None, hand=None)
-    right = [M(True, 0.060, 0.061, 0.50) for _ in range(4)]
-    wall = [M(True, 0.060 * 0.86 / 0.50, 0.061 * 0.86 / 0.50, 0.86) for _ in range(5)]
+    right = [_M(True, 0.060, 0.061, 0.50) for _ in range(4)]
+    wall = [_M(True, 0.060 * 0.86 / 0.50, 0.061 * 0.86 / 0.50, 0.86) for _ in range(5)]
     est = ctl._decide([_Timed(float(i), m) for i, m in enumerate(right + wall)])
     assert est.short_m == pytest.approx(0.060, rel=1e-3)
     assert str(est.grasp) == "TM"
@@ -186,24 +190,14 @@ def test_rolling_decision_leaves_out_frames_at_the_border_as_the_core_does():
     # three frames of a rubber 2 x 3 cm, seven of the cloth it leaked into, which reach the frame's
     # border: the whole frames decide, in the controller's median as in Vision.estimate's
     # (cvs::MedianFilter); two whole frames of ten do not
-    from dataclasses import dataclass
-
     from cvs_embedded import _core
     from cvs_embedded.controller import _Timed
-
-    @dataclass
-    class M:
-        found: bool
-        short_m: float
-        long_m: float
-        distance_m: float
-        truncated: bool
 
     ctl = Controller(emg=VirtualEmg(PROFILE), vision=None, hand=None)
     assert _core.MEDIAN_MIN_WHOLE == 3
 
     def frames(whole):
-        return [_Timed(float(i), M(True, 0.02, 0.03, 0.5, False) if i < whole else M(True, 0.16, 0.58, 0.5, True))
+        return [_Timed(float(i), _M(True, 0.02, 0.03, 0.5) if i < whole else _M(True, 0.16, 0.58, 0.5, truncated=True))
                 for i in range(10)]
 
     est = ctl._decide(frames(3))

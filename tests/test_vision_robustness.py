@@ -233,6 +233,15 @@ def _study_frames(name: str, distance: float, condition: str, seed: int, n: int 
     return simulate_trial(sim.get_object(name), distance, condition, seed=seed, n_frames=n, ultrasound=SRF04())
 
 
+def _with_and_without_rig(trial, backend):
+    """Engines that know the study rig's lens height and that do not, and each frame of ``trial``
+    measured by both at its true distance: (rig, blind, [(m_rig, m_blind), ...])."""
+    v = cvs.Vision(CAM, config={"vision": {"camera_height_m": sim.Rig().camera_height_m}}, backend=backend)
+    blind = cvs.Vision(CAM, backend=backend)
+    pairs = [(v.measure(f.image, f.truth.distance_m), blind.measure(f.image, f.truth.distance_m)) for f in trial.frames]
+    return v, blind, pairs
+
+
 def _grasp_of(v, trial):
     """The grasp the trial's frames decide on (Vision.estimate at each frame's true distance)."""
     return str(v.estimate([f.image for f in trial.frames], [f.truth.distance_m for f in trial.frames]).grasp)
@@ -510,13 +519,9 @@ def test_a_target_leaked_into_the_table_in_front_is_cut_at_its_base(backend):
     # the rows below the rubber's base are the table nearer than the ranger's echo: the region is
     # cut where it spreads beside the base, and the rubber is what lies above.
     trial = _study_frames("Rubber 1", 0.30, "textured", seed=46263656, n=10)
-    rig = {"vision": {"camera_height_m": sim.Rig().camera_height_m}}
-    v = cvs.Vision(CAM, config=rig, backend=backend)
-    blind = cvs.Vision(CAM, backend=backend)
+    v, blind, pairs = _with_and_without_rig(trial, backend)
     leaked = 0
-    for f in trial.frames:
-        m = v.measure(f.image, f.truth.distance_m)
-        b = blind.measure(f.image, f.truth.distance_m)
+    for m, b in pairs:
         assert m.found and m.seed_source == "laser" and not m.truncated
         assert m.long_m < 0.045 and m.short_m < 0.03  # the rubber, perhaps with a sliver of cloth
         if b.found and b.long_m > 0.20:
@@ -536,13 +541,9 @@ def test_a_target_joined_to_the_object_behind_it_is_cut_below_that_object(backen
     # region widens abruptly from the rubber's 18 px to the others' width: it is cut there, and the
     # rubber is what lies below.
     trial = _study_frames("Rubber 2", 0.50, "clutter", seed=580289074, n=10)
-    rig = {"vision": {"camera_height_m": sim.Rig().camera_height_m}}
-    v = cvs.Vision(CAM, config=rig, backend=backend)
-    blind = cvs.Vision(CAM, backend=backend)
+    v, blind, pairs = _with_and_without_rig(trial, backend)
     rubber = 0
-    for f in trial.frames:
-        m = v.measure(f.image, f.truth.distance_m)
-        b = blind.measure(f.image, f.truth.distance_m)
+    for m, b in pairs:
         assert m.found and m.seed_source == "laser" and not m.truncated
         assert m.long_m < 0.8 * b.long_m  # never more than without the cut
         rubber += 0.025 < m.long_m < 0.04 and m.short_m < 0.02
