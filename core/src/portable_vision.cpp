@@ -971,7 +971,7 @@ bool PortableVision::split_thin_part(std::int32_t root, int w, int h, float sx, 
   return core;
 }
 
-bool PortableVision::cut_below_base(std::int32_t& root, int w, int h, float sx, float sy, float distance_m) noexcept {
+bool PortableVision::cut_to_target_rows(std::int32_t& root, int w, int h, float sx, float sy, float distance_m) noexcept {
   if (!(cfg_.camera_height_m > 0.0f) || root < 0) return true;
   double row = 0.0, band = 0.0;
   detail::base_row_band(cam_.fy, cam_.cy, cfg_.camera_height_m, distance_m, row, band);
@@ -1548,7 +1548,7 @@ void PortableVision::attempt(const ImageView& f, const LaserSpot& spot, float th
     }
     root = pick_target(f.width, f.height, m.seed_x, m.seed_y);
   }
-  if (!cut_below_base(root, f.width, f.height, m.seed_x, m.seed_y, distance_m)) {
+  if (!cut_to_target_rows(root, f.width, f.height, m.seed_x, m.seed_y, distance_m)) {
     m.reason = Reason::TooComplex;
     n_runs_ = 0;
     return;

@@ -267,9 +267,10 @@ class PortableVision final : public VisionEngine {
   /// `chord` is its chord through the seed. False when it has no core (nothing to take out).
   bool split_thin_part(std::int32_t root, int w, int h, float sx, float sy, double& chord) noexcept;
   void unsplit_thin_part(int h) noexcept;  // work_a_: the whole region again
-  /// Region `root` cut away from the table in front of it (core/src/ground.hpp) and labelled
-  /// again: `root` becomes the region under the seed above the cut. False when labelling failed.
-  bool cut_below_base(std::int32_t& root, int w, int h, float sx, float sy, float distance_m) noexcept;
+  /// Region `root` cut away from the table in front of it and, on a plain ground, from an object
+  /// rising behind it (core/src/ground.hpp), and labelled again: `root` becomes the region under
+  /// the seed between the cuts. False when labelling failed.
+  bool cut_to_target_rows(std::int32_t& root, int w, int h, float sx, float sy, float distance_m) noexcept;
   bool label_foreground(int w, int h) noexcept;   // runs of the opened foreground
   std::int32_t pick_target(int w, int h, float sx, float sy) noexcept;
   void measure_target(const ImageView& f, std::int32_t root, float distance_m, Measurement& m) noexcept;

@@ -448,7 +448,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   }
   if (label > 0 && cfg_.camera_height_m > 0.0f) {
     // the table in front of the target and another object above it (the portable backend's
-    // cut_below_base, core/src/ground.hpp)
+    // cut_to_target_rows, core/src/ground.hpp)
     double row = 0.0, band = 0.0;
     detail::base_row_band(cam_.fy, cam_.cy, cfg_.camera_height_m, distance_m, row, band);
     const int y0 = stats_.at<int>(label, cv::CC_STAT_TOP), y1 = y0 + stats_.at<int>(label, cv::CC_STAT_HEIGHT) - 1;
