@@ -150,6 +150,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   seed_enclosed_ = false;
   seed_area_ = 0;
   m.edge_threshold = threshold;
+  const bool plain_ground = threshold <= cfg_.edge_threshold_min;  // the portable backend's plain_ground_
   const double t2 = static_cast<double>(static_cast<std::int64_t>(static_cast<double>(threshold) * threshold));
   cv::threshold(mag2_, edges_, t2, 1.0, cv::THRESH_BINARY);
   edges_.convertTo(edges_, CV_8U);
@@ -420,7 +421,6 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     bool merged = false;
     if (solidity >= 0.0) {
       const long area = stats_.at<int>(label, cv::CC_STAT_AREA);
-      const bool plain_ground = threshold <= cfg_.edge_threshold_min;
       int ax0 = w, ax1 = -1;  // the region's columns above the parts' band (only on a plain ground)
       for (int y = 0; plain_ground && y < std::min(h, parts_.y0 - detail::kPartBandPx); ++y) {
         const int* l = labels_.ptr<int>(y);
@@ -462,7 +462,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     auto width = [&](int y) { return row_width_[static_cast<std::size_t>(y)]; };
     const int iy = static_cast<int>(std::lround(m.seed_y));
     const int cut = detail::base_cut_row(width, y0, y1, iy, row, band);
-    const int top = threshold <= cfg_.edge_threshold_min ? detail::top_cut_row(width, y0, y1, iy) : -1;
+    const int top = plain_ground ? detail::top_cut_row(width, y0, y1, iy) : -1;
     if (cut >= 0 || top >= 0) {
       auto clear = [&](int ya, int yb) {
         for (int y = ya; y <= yb; ++y) {
