@@ -175,6 +175,7 @@ void bind_vision(nb::module_& m) {
       .def_rw("shadow_rejection", &cvs::VisionConfig::shadow_rejection)
       .def_rw("face_refinement", &cvs::VisionConfig::face_refinement)
       .def_rw("slice_widths", &cvs::VisionConfig::slice_widths)
+      .def_rw("bar_tracking", &cvs::VisionConfig::bar_tracking)
       .def_rw("part_grouping", &cvs::VisionConfig::part_grouping)
       .def_rw("part_min_solidity", &cvs::VisionConfig::part_min_solidity)
       .def_rw("distance_consensus", &cvs::VisionConfig::distance_consensus)

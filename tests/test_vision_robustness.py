@@ -552,3 +552,63 @@ def test_a_target_joined_to_the_object_behind_it_is_cut_below_that_object(backen
     assert rubber >= 7
     assert _grasp_of(v, trial) == "B"
     assert _grasp_of(blind, trial) != "B"
+
+
+def _with_and_without_bar(trial, backend):
+    """Rig engines with and without the bar stage, and each frame of ``trial`` measured by both
+    at its true distance: (bar, no_bar, [(m_bar, m_no_bar), ...])."""
+    h = sim.Rig().camera_height_m
+    v = cvs.Vision(CAM, config={"vision": {"camera_height_m": h}}, backend=backend)
+    off = cvs.Vision(CAM, config={"vision": {"camera_height_m": h, "bar_tracking": False}}, backend=backend)
+    pairs = [(v.measure(f.image, f.truth.distance_m), off.measure(f.image, f.truth.distance_m)) for f in trial.frames]
+    return v, off, pairs
+
+
+@pytest.mark.parametrize("backend", ["portable", "opencv"])
+def test_a_two_coloured_pen_is_followed_along_its_outline_past_its_colour_change(backend):
+    # a pen 1 x 13 cm at 0.50 m in clutter (study seed), blue cap and black barrel: the edge
+    # between the colours closes the barrel under the spot into a region of its own, 7.7 cm long
+    # (the 3-digit small grasp). Its two long edges run on across the colour change to the cap's
+    # end: the bar is the whole pen.
+    trial = _study_frames("Pen", 0.50, "clutter", seed=1680939124, n=10)
+    v, off, pairs = _with_and_without_bar(trial, backend)
+    whole = 0
+    for m, b in pairs:
+        assert m.found and b.found and m.seed_source == "laser"
+        assert m.long_m >= b.long_m - 1e-6  # never shorter than the region
+        whole += 0.12 < m.long_m < 0.14 and m.short_m < 0.015 and b.long_m < 0.09
+    # in one frame the spot is on the box beside the pen: no bar, the region stands
+    assert whole >= 8
+    assert _grasp_of(v, trial) == "LS"
+    assert _grasp_of(off, trial) == "TS"
+
+
+@pytest.mark.parametrize("backend", ["portable", "opencv"])
+def test_a_pen_joined_to_the_box_behind_it_is_measured_as_the_bar_it_is(backend):
+    # a felt-tip pen 1 x 11.5 cm at 0.50 m in clutter (study seed): in half the frames its region
+    # runs into the box standing behind it (4.6 x 28 cm, the lateral large grasp). The pen's own
+    # edges stop at its ends, and its bottom edge lies on the table at the ranger's depth.
+    trial = _study_frames("Felt-tip pen 1", 0.50, "clutter", seed=1913650943, n=10)
+    v, off, pairs = _with_and_without_bar(trial, backend)
+    joined = 0
+    for m, b in pairs:
+        assert m.found and b.found
+        assert 0.105 < m.long_m < 0.125 and m.short_m < 0.015
+        joined += b.long_m > 0.2
+    assert joined >= 4
+    assert _grasp_of(v, trial) == "LS"
+    assert _grasp_of(off, trial) == "LL"
+
+
+@pytest.mark.parametrize("backend", ["portable", "opencv"])
+def test_a_compact_object_on_a_check_cloth_is_not_taken_for_a_bar(backend):
+    # a Lego brick 3 x 5.5 cm at 0.30 m on a textured ground (study seed): the cloth's lines can
+    # carry its top and bottom edges on beyond its sides into a bar (at the ranger's readings, 14
+    # to 19 cm long). Its region is compact (less than three times as long as thick): a compact
+    # object, measured as it was.
+    trial = _study_frames("Lego element", 0.30, "textured", seed=4017441345, n=10)
+    v, off, pairs = _with_and_without_bar(trial, backend)
+    for m, b in pairs:
+        assert m.found and (m.short_m, m.long_m) == (b.short_m, b.long_m)
+        assert m.long_m < 0.07
+    assert _grasp_of(v, trial) == "TS"

@@ -20,6 +20,7 @@
 #include "cvs/distance.hpp"
 #include "cvs/vision.hpp"
 #include "axes_refine.hpp"
+#include "bar.hpp"
 #include "ground.hpp"
 #include "parts.hpp"
 #include "slices.hpp"
@@ -1426,6 +1427,14 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
 
   const float threshold = estimate_threshold(f);
   stage_mark(2);
+  const Measurement none = m;
+  measure_region(f, spot, threshold, distance_m, m);
+  if (spot.found && cfg_.bar_tracking && cfg_.camera_height_m > 0.0f) measure_bar(f, spot, threshold, distance_m, none, m);
+  return m;
+}
+
+void PortableVision::measure_region(const ImageView& f, const LaserSpot& spot, float threshold, float distance_m,
+                                    Measurement& m) noexcept {
   attempt(f, spot, threshold, distance_m, m);
   // Texture or noise raised the threshold over the object's own outline: its face leaked into the
   // background and only the spot's halo (or nothing) is left. Again at lower thresholds, down to
@@ -1456,7 +1465,7 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
       if (m.found) attempt(f, spot, threshold, distance_m, m);  // keep the first result, the mask with it
       else target_root_ = -1;                                   // nothing, as the first time
     }
-    return m;
+    return;
   }
   // Texture raised the threshold (its gradients set the median) and the region under the spot
   // reaches the frame border: the face leaked through the texture's edges into the table or the
@@ -1476,7 +1485,7 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
     m2.found = false;
     m2.reason = Reason::None;
     attempt(f, spot, kLeakRetry * threshold, distance_m, m2);
-    if (m2.found && !m2.truncated && m2.area_px < m.area_px && !is_spot_core(spot, m2.long_px)) return m2;
+    if (m2.found && !m2.truncated && m2.area_px < m.area_px && !is_spot_core(spot, m2.long_px)) { m = m2; return; }
     attempt(f, spot, threshold, distance_m, m);
   }
   // No face under the spot, and a region that looks like more than one object (it fills less
@@ -1494,15 +1503,52 @@ Measurement PortableVision::measure(const ImageView& f, float distance_m, const 
   // rubber's white band under the spot, its blue ends joined to the table through a gap in the
   // outline, the region the rubber and the box standing beside it (310 px of 39179).
   const bool small_face = have_face_ && detail::face_too_small(seed_area_, m.area_px);
-  if (!spot.found || !m.found || (have_face_ && !small_face) || target_root_ < 0) return m;
-  if (!detail::looks_several(m.area_px, m.short_px, m.long_px)) return m;
+  if (!spot.found || !m.found || (have_face_ && !small_face) || target_root_ < 0) return;
+  if (!detail::looks_several(m.area_px, m.short_px, m.long_px)) return;
   Measurement m2 = m;
   m2.found = false;
   m2.reason = Reason::None;
   attempt(f, spot, kFacelessRetry * threshold, distance_m, m2);
   if (faceless_retry_kept(spot, m, m2, have_face_, small_face)) m = m2;
   else attempt(f, spot, threshold, distance_m, m);
-  return m;
+}
+
+void PortableVision::measure_bar(const ImageView& f, const LaserSpot& spot, float threshold, float distance_m,
+                                 const Measurement& none, Measurement& m) noexcept {
+  // A target lying across the view, followed along its outline (core/src/bar.hpp): a bar resting
+  // on the table measures the target in place of a region that does not (detail::bar_replaces),
+  // as a region of its own.
+  if (detail::region_compact(m.found, m.truncated, m.short_px, m.long_px)) return;
+  const int w = f.width, h = f.height;
+  double row = 0.0, band = 0.0;
+  detail::base_row_band(cam_.fy, cam_.cy, cfg_.camera_height_m, distance_m, row, band);
+  const int tmax = static_cast<int>(cam_.fy * detail::kBarMaxThickM / distance_m) + 2;
+  float* top = prof_ + h;
+  float* bot = top + w;
+  detail::Bar b;
+  detail::find_bar(w, h, spot.x, spot.y, laser_spot_radius(spot), threshold, tmax, row, band,
+                   [&](int x, int y) { return detail::grad_y_at(f, x, y); }, prof_, top, bot, bot + w, b);
+  if (!detail::bar_replaces(b, m.found, m.truncated, m.short_px, m.long_px, threshold <= cfg_.edge_threshold_min)) return;
+  // the bar's pixels, edge bands included, into work_a_ (columns not followed: the last followed)
+  const std::size_t n = static_cast<std::size_t>(cur_words_) * h;
+  std::memset(work_a_, 0, n * sizeof(std::uint64_t));
+  detail::bar_rows(b, top, bot, w, h, [&](int x, int y0, int y1) {
+    for (int y = y0; y <= y1; ++y) work_a_[static_cast<std::size_t>(y) * cur_words_ + (x >> 6)] |= std::uint64_t{1} << (x & 63);
+  });
+  Measurement m2 = none;
+  m2.edge_threshold = threshold;
+  target_root_ = -1;
+  have_face_ = grouped_ = seed_enclosed_ = false;
+  edge_map(f, threshold);
+  const std::int32_t root = label_foreground(w, h) ? pick_target(w, h, m.seed_x, m.seed_y) : -1;
+  if (root >= 0) measure_target(f, root, distance_m, m2);
+  if (root >= 0 && m2.found) {
+    m = m2;
+    target_root_ = root;
+    return;
+  }
+  m = none;
+  measure_region(f, spot, threshold, distance_m, m);  // the region's result again, the mask with it
 }
 
 float PortableVision::face_gradient(const ImageView& f, const LaserSpot& spot) noexcept {

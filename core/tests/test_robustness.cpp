@@ -12,6 +12,7 @@
 #include "cvs/distance.hpp"
 #include "cvs/vision.hpp"
 #include "../src/axes_refine.hpp"
+#include "../src/bar.hpp"
 #include "../src/ground.hpp"
 #include "../src/parts.hpp"
 #include "../src/slices.hpp"
@@ -730,4 +731,120 @@ TEST_CASE("ground: a region that widens above the spot is cut below the object b
   CHECK(cvs::detail::top_cut_row(near, 150, 330, 322) == -1);
   // a spot outside the region's rows: nothing is cut
   CHECK(cvs::detail::top_cut_row(rubber, 150, 330, 340) == -1);
+}
+
+namespace {
+/// A vertical-gradient field of horizontal edges: each {x0, x1, row, strength} is an edge of that
+/// strength on its row (half of it a row either side: a blurred step), on a ground of `noise`.
+struct HEdge { int x0, x1, y; float g; };
+float edge_field(const std::vector<HEdge>& es, int x, int y, float noise) {
+  float v = noise;
+  for (const HEdge& e : es) {
+    if (x < e.x0 || x > e.x1) continue;
+    if (y == e.y) v = std::max(v, e.g);
+    else if (std::abs(y - e.y) == 1) v = std::max(v, 0.5f * e.g);
+  }
+  return v;
+}
+struct BarRun {
+  cvs::detail::Bar b;
+  bool found = false;
+  std::vector<float> top, bot;
+};
+BarRun run_bar(const std::vector<HEdge>& es, float sx, float sy, float noise = 10.0f) {
+  const int w = 640, h = 480;
+  double row = 0.0, band = 0.0;
+  cvs::detail::base_row_band(554.3, 239.5, 0.08, 0.5, row, band);  // row 328, band 33
+  std::vector<float> prof(h), thick(w);
+  BarRun r;
+  r.top.assign(w, 0.0f);
+  r.bot.assign(w, 0.0f);
+  r.found = cvs::detail::find_bar(w, h, sx, sy, 3.0f, 40.0f, 41, row, band,
+                                  [&](int x, int y) { return edge_field(es, x, y, noise); }, prof.data(),
+                                  r.top.data(), r.bot.data(), thick.data(), r.b);
+  return r;
+}
+}  // namespace
+
+TEST_CASE("bar: a pen lying on the table is followed along both edges to its ends") {
+  // a pen 12 px thick from column 200 to 400, its bottom on row 312 (the base row at 0.5 m is
+  // 328, within the band); a striped cloth's lines run across the view 8 px above and below
+  // it, stronger than the pen's outline: the bar between them reaches the border, and each
+  // with one of the pen's edges makes a bar whose other edge runs on past the pen's ends
+  const std::vector<HEdge> pen = {{200, 400, 300, 100.0f}, {200, 400, 312, 120.0f}, {0, 639, 292, 140.0f},
+                                  {0, 639, 320, 140.0f}};
+  const BarRun r = run_bar(pen, 330.0f, 306.0f);
+  REQUIRE(r.found);
+  CHECK(r.b.accepted);
+  CHECK(r.b.x0 == 200);
+  CHECK(r.b.x1 == 400);
+  CHECK(r.b.thickness_px == doctest::Approx(12.0f));
+  CHECK(r.b.base_row == doctest::Approx(312.0f));
+  CHECK(r.top[250] == doctest::Approx(300.0f));
+  CHECK(r.top[330] == -1.0f);  // the spot's halo: not followed
+  // the region handed to the measurement: a pixel beyond each edge and each end, the halo filled
+  int cols = 0, y0_min = 480, y1_max = -1, halo_rows = 0;
+  cvs::detail::bar_rows(r.b, r.top.data(), r.bot.data(), 640, 480, [&](int x, int y0, int y1) {
+    ++cols;
+    y0_min = std::min(y0_min, y0);
+    y1_max = std::max(y1_max, y1);
+    if (x == 330) halo_rows = y1 - y0 + 1;
+  });
+  CHECK(cols == 203);
+  CHECK(y0_min == 299);
+  CHECK(y1_max == 313);
+  CHECK(halo_rows == 15);
+}
+
+TEST_CASE("bar: the spot on the pen's top edge, a colour change along it, a gap of a column") {
+  // a two-coloured pen: its top edge half as strong over the cap (columns 200-259), the bottom
+  // edge missing in column 300 (a speck of the table's colour); the spot on the top edge
+  const std::vector<HEdge> pen = {{200, 259, 300, 60.0f}, {260, 400, 300, 120.0f}, {200, 299, 312, 120.0f},
+                                  {301, 400, 312, 120.0f}};
+  const BarRun r = run_bar(pen, 330.0f, 300.0f);
+  REQUIRE(r.found);
+  CHECK(r.b.accepted);
+  CHECK(r.b.x0 == 200);
+  CHECK(r.b.x1 == 400);
+  CHECK(r.b.thickness_px == doctest::Approx(12.0f));
+}
+
+TEST_CASE("bar: a band above the table, a short bar, a bar cut by the border are not targets") {
+  // a label band on a bottle: its lower edge 80 rows above the base row
+  const BarRun label = run_bar({{200, 400, 236, 100.0f}, {200, 400, 248, 100.0f}}, 300.0f, 242.0f);
+  REQUIRE(label.found);
+  CHECK_FALSE(label.b.accepted);
+  // a rubber 12 px thick and 40 px long: less than four times as long as thick
+  const BarRun rubber = run_bar({{300, 339, 300, 100.0f}, {300, 339, 312, 100.0f}}, 320.0f, 306.0f);
+  CHECK_FALSE((rubber.found && rubber.b.accepted));
+  const BarRun stub = run_bar({{300, 339, 300, 300.0f}, {300, 339, 312, 300.0f}}, 320.0f, 306.0f);
+  REQUIRE(stub.found);  // strong enough to stand out of the profile, still too short
+  CHECK_FALSE(stub.b.accepted);
+  // a pen running out of the frame
+  const BarRun cut = run_bar({{1, 400, 300, 100.0f}, {1, 400, 312, 100.0f}}, 330.0f, 306.0f);
+  REQUIRE(cut.found);
+  CHECK_FALSE(cut.b.accepted);
+  // no pair of edges around the spot: no bar
+  CHECK_FALSE(run_bar({{200, 400, 300, 100.0f}}, 330.0f, 306.0f).found);
+  CHECK_FALSE(run_bar({}, 330.0f, 306.0f).found);
+}
+
+TEST_CASE("bar: it replaces a region that failed, a pen's region of another thickness, a shorter one on plain ground") {
+  cvs::detail::Bar b;
+  b.x0 = 200;
+  b.x1 = 399;  // 200 px long
+  b.thickness_px = 12.0f;
+  b.accepted = true;
+  using cvs::detail::bar_replaces;
+  CHECK(bar_replaces(b, false, false, 0.0, 0.0, true));     // no region
+  CHECK(bar_replaces(b, true, true, 120.0, 300.0, false));  // a region leaked to the border
+  CHECK_FALSE(bar_replaces(b, true, false, 36.0, 66.0, false));  // a compact region: a brick, a rubber
+  CHECK(bar_replaces(b, true, false, 50.0, 180.0, false));  // texture joined to the pen's outline
+  CHECK(bar_replaces(b, true, false, 4.0, 110.0, true));    // one strip of the pen's shading
+  // as thick as the bar: on a plain ground the longer of the two, on a textured one the region
+  CHECK(bar_replaces(b, true, false, 13.0, 140.0, true));
+  CHECK_FALSE(bar_replaces(b, true, false, 13.0, 210.0, true));
+  CHECK_FALSE(bar_replaces(b, true, false, 13.0, 140.0, false));
+  b.accepted = false;
+  CHECK_FALSE(bar_replaces(b, false, false, 0.0, 0.0, true));
 }

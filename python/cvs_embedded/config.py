@@ -174,6 +174,7 @@ class VisionParams:
     shadow_rejection: bool = True
     face_refinement: bool = True
     slice_widths: bool = True
+    bar_tracking: bool = True
     part_grouping: bool = True
     part_min_solidity: float = field(default=0.9, metadata=_num(0.0, 1.0))
     distance_consensus: bool = True

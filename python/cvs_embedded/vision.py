@@ -128,7 +128,7 @@ def _core_vision_config(cfg: Config) -> Any:
     for name in ("edge_threshold_min", "edge_noise_factor", "close_radius_px", "open_radius_px",
                  "min_region_px", "max_region_fraction", "seed_search_radius", "cut_object_max_fraction",
                  "extent_profile_fraction", "laser_enabled",
-                 "shadow_rejection", "face_refinement", "slice_widths", "distance_consensus",
+                 "shadow_rejection", "face_refinement", "slice_widths", "bar_tracking", "distance_consensus",
                  "part_grouping", "part_min_solidity", "shadow_min_ratio", "shadow_max_ratio", "shadow_chroma_tolerance",
                  "laser_min_red", "laser_min_excess", "laser_max_pixels", "laser_search_fraction",
                  "subpixel_extents", "round_depth_correction", "round_sag_fraction",

@@ -261,6 +261,14 @@ class PortableVision final : public VisionEngine {
   /// reaches the frame border.
   double region_solidity(std::int32_t root, int w, int h, long& area, bool& border) noexcept;
   void attempt(const ImageView& f, const LaserSpot& spot, float threshold, float distance_m, Measurement& m) noexcept;
+  /// The region under the spot: attempt() and its retries at other thresholds.
+  void measure_region(const ImageView& f, const LaserSpot& spot, float threshold, float distance_m,
+                      Measurement& m) noexcept;
+  /// A bar resting on the table through the spot (core/src/bar.hpp), measured in place of the
+  /// region `m`; `none` is the measurement before measure_region, to measure the region again
+  /// when the bar's own measurement fails.
+  void measure_bar(const ImageView& f, const LaserSpot& spot, float threshold, float distance_m,
+                   const Measurement& none, Measurement& m) noexcept;
   float face_gradient(const ImageView& f, const LaserSpot& spot) noexcept;  // retry_threshold's face_gradient
   void restrict_to_parts(int w, int h) noexcept;
   /// The region `root` without its thick core, into work_a_ for labelling (core/src/thin.hpp);

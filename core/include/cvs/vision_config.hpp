@@ -49,6 +49,11 @@ struct VisionConfig {
   /// thickness of its 1 px slices across the long axis (where most agree), each from the middle of its edge
   /// bands (core/src/slices.hpp), not as the projection of the whole region.
   bool slice_widths = true;
+  /// A target lying across the view (a pen, a marker) measured along its own two long edges,
+  /// followed from the laser spot to the object's ends, when they make a bar at least four times
+  /// as long as thick resting on the table (needs camera_height_m; core/src/bar.hpp): the edge
+  /// map on a textured cloth or in clutter joins the pen to the checks or the box beside it.
+  bool bar_tracking = true;
   // --- laser spot ------------------------------------------------------------------------------
   bool laser_enabled = true;
   std::uint8_t laser_min_red = 180;    ///< R of a spot pixel at least this

@@ -11,6 +11,7 @@
 #include "cvs/distance.hpp"
 #include "cvs/vision.hpp"
 #include "../axes_refine.hpp"
+#include "../bar.hpp"
 #include "../ground.hpp"
 #include "../parts.hpp"
 #include "../slices.hpp"
@@ -38,6 +39,7 @@ class OpenCvVision final : public VisionEngine {
   std::vector<PortableVision::Run> part_runs_;    // non-edge runs, .parent = label
   std::vector<detail::Span> parts_u_;             // the target's parts: span per row
   std::vector<detail::HullPt> hull_pts_;
+  std::vector<float> bar_buf_;                   // find_bar's profile and edge rows
   std::vector<int> row_width_;  // the target's pixels per row (the cut below its base)
   bool grouped_ = false, seed_enclosed_ = false;
   long seed_area_ = 0;
@@ -143,7 +145,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
       threshold = std::max(threshold, cfg_.edge_noise_factor * std::sqrt(samples[samples.size() / 2]));
     }
   }
-  auto attempt = [&](float threshold, Measurement m) -> Measurement {
+  auto attempt = [&](float threshold, Measurement m, const cv::Mat* bar = nullptr) -> Measurement {
   have_target_ = false;
   have_face_ = false;
   grouped_ = false;
@@ -477,7 +479,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
       label = pick();
     }
   }
-  if (label == 0) { m.reason = Reason::NoRegion; return m; }
+  if (label == 0 && bar == nullptr) { m.reason = Reason::NoRegion; return m; }
   auto measure_label = [&](int label, Measurement m) -> Measurement {
   target_ = labels_ == label;
   const int area = stats_.at<int>(label, cv::CC_STAT_AREA);
@@ -777,6 +779,14 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   have_target_ = true;
   return m;
   };
+  if (bar != nullptr) {
+    // the portable backend's measure_bar: the bar's pixels are the target's region
+    bar->copyTo(fg_);
+    have_face_ = grouped_ = seed_enclosed_ = false;
+    label = pick();
+    if (label == 0) { m.reason = Reason::NoRegion; return m; }
+    return measure_label(label, m);
+  }
   const Measurement res = measure_label(label, m);
   if (!(res.found && spot.found && !have_face_ && cfg_.part_grouping)) return res;
   // a faceless spot on a region far from convex: the thin part under the spot (core/src/thin.hpp)
@@ -807,6 +817,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   if (again == 0) { have_target_ = false; Measurement none = m; none.reason = Reason::TooComplex; return none; }
   return measure_label(again, m);
   };
+  auto region = [&]() -> Measurement {
   const Measurement first = attempt(threshold, m);
   // the portable backend's retry at the threshold of the face around the spot
   if (spot.found && (!first.found ? (first.reason == Reason::NoRegion || first.reason == Reason::RegionTooSmall)
@@ -864,6 +875,29 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   m2 = attempt(PortableVision::kFacelessRetry * threshold, m2);
   if (faceless_retry_kept(spot, kept, m2, have_face_, small_face)) return m2;
   return attempt(threshold, m);
+  };
+  const Measurement res = region();
+  if (!(spot.found && cfg_.bar_tracking && cfg_.camera_height_m > 0.0f)) return res;
+  if (detail::region_compact(res.found, res.truncated, res.short_px, res.long_px)) return res;
+  // the portable backend's measure_bar (core/src/bar.hpp)
+  double row = 0.0, band = 0.0;
+  detail::base_row_band(cam_.fy, cam_.cy, cfg_.camera_height_m, distance_m, row, band);
+  const int tmax = static_cast<int>(cam_.fy * detail::kBarMaxThickM / distance_m) + 2;
+  bar_buf_.resize(static_cast<std::size_t>(h) + 3u * static_cast<std::size_t>(w));
+  float* top = bar_buf_.data() + h;
+  float* bot = top + w;
+  detail::Bar b;
+  detail::find_bar(w, h, spot.x, spot.y, laser_spot_radius(spot), threshold, tmax, row, band,
+                   [&](int x, int y) { return detail::grad_y_at(f, x, y); }, bar_buf_.data(), top, bot, bot + w, b);
+  if (!detail::bar_replaces(b, res.found, res.truncated, res.short_px, res.long_px, threshold <= cfg_.edge_threshold_min))
+    return res;
+  cv::Mat bar = cv::Mat::zeros(h, w, CV_8U);
+  detail::bar_rows(b, top, bot, w, h, [&](int x, int y0, int y1) {
+    for (int y = y0; y <= y1; ++y) bar.at<std::uint8_t>(y, x) = 1;
+  });
+  const Measurement mb = attempt(threshold, m, &bar);
+  if (mb.found) return mb;
+  return region();
 }
 
 bool OpenCvVision::target_mask(std::uint8_t* out, int width, int height, std::ptrdiff_t stride) const noexcept {
