@@ -612,3 +612,18 @@ def test_a_compact_object_on_a_check_cloth_is_not_taken_for_a_bar(backend):
         assert m.found and (m.short_m, m.long_m) == (b.short_m, b.long_m)
         assert m.long_m < 0.07
     assert _grasp_of(v, trial) == "TS"
+
+
+@pytest.mark.parametrize("backend", ["portable", "opencv"])
+def test_a_markers_region_stays_when_its_shading_makes_a_thinner_bar_within_it(backend):
+    # a marker 2.5 x 11.5 cm at 0.50 m on a plain ground (study seed), lit from above: the edge
+    # between its lit top and its shaded flank runs its whole length, and with its bottom edge
+    # makes a bar about 1.7 cm thick that is as long as the marker, while the marker's own top
+    # outline fades along its white cap. Its region is the marker (2.9 x 11.7 cm): a region
+    # thicker than the bar and not much longer is not replaced by it.
+    trial = _study_frames("Felt-tip pen 2", 0.50, "plain", seed=3737914313, n=10)
+    v, off, pairs = _with_and_without_bar(trial, backend)
+    for m, b in pairs:
+        assert m.found and (m.short_m, m.long_m) == (b.short_m, b.long_m)
+        assert 0.022 < m.short_m < 0.03 and 0.11 < m.long_m < 0.125
+    assert _grasp_of(v, trial) == "LM"

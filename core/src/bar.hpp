@@ -43,6 +43,9 @@ constexpr int kBarRunOnPx = 3;             ///< one edge alone this many columns
 constexpr float kBarSameLength = 0.9f;     ///< bars this much of the longest are as long
 constexpr double kBarRegionElongation = 3.0;  ///< a region less elongated is a compact object, not a bar
 constexpr double kBarAgree = 0.25;         ///< a region this close to the bar's thickness agrees with it
+constexpr double kBarFragment = 1.0 / 3.0;  ///< a bar shorter than this of its region is a strip within it
+constexpr double kBarThicker = 3.5;        ///< a region this much thicker than the bar ...
+constexpr double kBarLonger = 2.0;         ///< ... and this much longer holds another object
 
 /// The vertical colour gradient's magnitude at an interior pixel (1 <= x <= w-2, 1 <= y <= h-2):
 /// the y half of grad2_at, square-rooted.
@@ -191,9 +194,10 @@ bool find_bar(int w, int h, float sx, float sy, float spot_r, float t, int tmax_
   auto is_peak = [&](int y) {
     return y > ylo && y < yhi && prof[y] > t && prof[y] >= prof[y - 1] && prof[y] > prof[y + 1];
   };
-  for (int y0 = ylo + 1; y0 <= std::min(yhi - 1, isy + 1); ++y0) {
+  const int reach = 1 + static_cast<int>(spot_r);  // the spot's centre may sit just outside the bar
+  for (int y0 = ylo + 1; y0 <= std::min(yhi - 1, isy + reach); ++y0) {
     if (!is_peak(y0)) continue;
-    for (int y1 = std::max(y0 + kBarMinSepPx, isy - 1); y1 <= std::min(yhi - 1, y0 + tmax_px); ++y1) {
+    for (int y1 = std::max(y0 + kBarMinSepPx, isy - reach); y1 <= std::min(yhi - 1, y0 + tmax_px); ++y1) {
       if (!is_peak(y1)) continue;
       const Pair p{y0, y1, std::min(prof[y0], prof[y1])};
       int k = n_pairs < kBarTries ? n_pairs++ : kBarTries;
@@ -248,8 +252,14 @@ inline void bar_rows(const Bar& b, const float* top, const float* bot, int w, in
 /// Whether the bar `b` measures the target in place of the region under the spot (found,
 /// truncated, short_px, long_px: the region's measurement; plain_ground: the edge threshold at
 /// its floor). A bar replaces a region that failed or runs into the frame border, and an
-/// elongated one (a lying pen's region) that is thicker or thinner than the bar: texture joined
-/// to its outline, or one strip of its shading. A compact region is a compact object (a brick, a
+/// elongated one (a lying pen's region) thinner than the bar (one strip of its shading) or
+/// both much thicker and much longer (the box behind joined to its outline: 4.7 times as thick,
+/// 2.5 times as long). A region thicker than the bar but not so is the pen, and the bar a pair
+/// of edges within it: the shading of a marker 2.5 cm thick whose top outline fades along its
+/// white cap, a highlight's strip along a pen (2.5 times thinner, a sixth of its length), a pen
+/// box's lid (texture joined to a pen's outline on a check cloth is left to the region's own
+/// stages). Nor does a bar a third as long as its region replace it.
+/// A compact region is a compact object (a brick, a
 /// rubber on a check cloth, whose edges the cloth's lines carry on into a bar). One as thick as
 /// the bar stands on a textured ground, where a bar longer than the region can run on along the
 /// cloth's lines; on a plain ground the longer of the two is the target (one colour of a
@@ -261,8 +271,11 @@ inline bool bar_replaces(const Bar& b, bool found, bool truncated, double short_
                          bool plain_ground) noexcept {
   if (!b.accepted || region_compact(found, truncated, short_px, long_px)) return false;
   if (!found || truncated) return true;
-  if (std::fabs(short_px - b.thickness_px) > kBarAgree * b.thickness_px) return true;
-  return plain_ground && static_cast<double>(b.x1 - b.x0 + 1) > long_px;
+  const double len = static_cast<double>(b.x1 - b.x0 + 1), th = b.thickness_px;
+  if (len < kBarFragment * long_px) return false;
+  if (short_px > (1.0 + kBarAgree) * th) return short_px >= kBarThicker * th && long_px >= kBarLonger * len;
+  if (short_px < (1.0 - kBarAgree) * th) return true;
+  return plain_ground && len > long_px;
 }
 
 }  // namespace cvs::detail

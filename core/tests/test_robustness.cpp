@@ -839,7 +839,12 @@ TEST_CASE("bar: it replaces a region that failed, a pen's region of another thic
   CHECK(bar_replaces(b, false, false, 0.0, 0.0, true));     // no region
   CHECK(bar_replaces(b, true, true, 120.0, 300.0, false));  // a region leaked to the border
   CHECK_FALSE(bar_replaces(b, true, false, 36.0, 66.0, false));  // a compact region: a brick, a rubber
-  CHECK(bar_replaces(b, true, false, 50.0, 180.0, false));  // texture joined to the pen's outline
+  CHECK(bar_replaces(b, true, false, 50.0, 410.0, true));   // the box behind joined to the pen
+  CHECK_FALSE(bar_replaces(b, true, false, 30.0, 1300.0, true));  // a highlight's strip along the pen
+  CHECK_FALSE(bar_replaces(b, true, false, 39.0, 440.0, false));  // a pen box's lid
+  CHECK_FALSE(bar_replaces(b, true, false, 30.0, 210.0, true));   // a marker, the bar its shading within
+  CHECK_FALSE(bar_replaces(b, true, false, 30.0, 350.0, false));  // ... shorter than its region
+  CHECK_FALSE(bar_replaces(b, true, false, 17.0, 410.0, true));   // long, but hardly thicker
   CHECK(bar_replaces(b, true, false, 4.0, 110.0, true));    // one strip of the pen's shading
   // as thick as the bar: on a plain ground the longer of the two, on a textured one the region
   CHECK(bar_replaces(b, true, false, 13.0, 140.0, true));
