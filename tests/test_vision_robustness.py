@@ -233,13 +233,18 @@ def _study_frames(name: str, distance: float, condition: str, seed: int, n: int 
     return simulate_trial(sim.get_object(name), distance, condition, seed=seed, n_frames=n, ultrasound=SRF04())
 
 
+def _two_engines(trial, backend, with_vision: dict, without_vision: dict):
+    """Engines with the ``[vision]`` settings ``with_vision`` and ``without_vision``, and each
+    frame of ``trial`` measured by both at its true distance: (with, without, [(m_with, m_without), ...])."""
+    v = cvs.Vision(CAM, config={"vision": with_vision}, backend=backend)
+    other = cvs.Vision(CAM, config={"vision": without_vision}, backend=backend)
+    pairs = [(v.measure(f.image, f.truth.distance_m), other.measure(f.image, f.truth.distance_m)) for f in trial.frames]
+    return v, other, pairs
+
+
 def _with_and_without_rig(trial, backend):
-    """Engines that know the study rig's lens height and that do not, and each frame of ``trial``
-    measured by both at its true distance: (rig, blind, [(m_rig, m_blind), ...])."""
-    v = cvs.Vision(CAM, config={"vision": {"camera_height_m": sim.Rig().camera_height_m}}, backend=backend)
-    blind = cvs.Vision(CAM, backend=backend)
-    pairs = [(v.measure(f.image, f.truth.distance_m), blind.measure(f.image, f.truth.distance_m)) for f in trial.frames]
-    return v, blind, pairs
+    """Engines that know the study rig's lens height and that do not: (rig, blind, pairs)."""
+    return _two_engines(trial, backend, {"camera_height_m": sim.Rig().camera_height_m}, {})
 
 
 def _grasp_of(v, trial):
@@ -555,13 +560,9 @@ def test_a_target_joined_to_the_object_behind_it_is_cut_below_that_object(backen
 
 
 def _with_and_without_bar(trial, backend):
-    """Rig engines with and without the bar stage, and each frame of ``trial`` measured by both
-    at its true distance: (bar, no_bar, [(m_bar, m_no_bar), ...])."""
+    """Rig engines with and without the bar stage: (bar, no_bar, pairs)."""
     h = sim.Rig().camera_height_m
-    v = cvs.Vision(CAM, config={"vision": {"camera_height_m": h}}, backend=backend)
-    off = cvs.Vision(CAM, config={"vision": {"camera_height_m": h, "bar_tracking": False}}, backend=backend)
-    pairs = [(v.measure(f.image, f.truth.distance_m), off.measure(f.image, f.truth.distance_m)) for f in trial.frames]
-    return v, off, pairs
+    return _two_engines(trial, backend, {"camera_height_m": h}, {"camera_height_m": h, "bar_tracking": False})
 
 
 @pytest.mark.parametrize("backend", ["portable", "opencv"])

@@ -213,21 +213,26 @@ bool find_bar(int w, int h, float sx, float sy, float spot_r, float t, int tmax_
   // between a pen's colours and its outline only part of it; of bars nearly as long as the longest
   // (kBarSameLength) the thickest: the outline is outermost, a highlight lies within it
   int pick = 0;
-  float lens[kBarTries], ths[kBarTries];
+  Bar bars[kBarTries];
   float best_len = -1.0f;
   for (int i = 0; i < n_pairs; ++i) {
     follow_bar(w, h, sx, halo, t, pairs[i].a, pairs[i].c, prof[pairs[i].a], prof[pairs[i].c], base_row, band, gy, top,
-               bot, thick, b);
-    lens[i] = b.accepted ? static_cast<float>(b.x1 - b.x0 + 1) : -1.0f;
-    ths[i] = b.thickness_px;
-    best_len = std::max(best_len, lens[i]);
+               bot, thick, bars[i]);
+    if (bars[i].accepted) best_len = std::max(best_len, static_cast<float>(bars[i].x1 - bars[i].x0 + 1));
   }
   float best_th = -1.0f;
   for (int i = 0; i < n_pairs; ++i)
-    if (best_len > 0.0f && lens[i] >= kBarSameLength * best_len && ths[i] > best_th) { best_th = ths[i]; pick = i; }
-  // again for the chosen pair (else the strongest, for the caller to see), its rows in top, bot
-  follow_bar(w, h, sx, halo, t, pairs[pick].a, pairs[pick].c, prof[pairs[pick].a], prof[pairs[pick].c], base_row, band,
-             gy, top, bot, thick, b);
+    if (bars[i].accepted && static_cast<float>(bars[i].x1 - bars[i].x0 + 1) >= kBarSameLength * best_len &&
+        bars[i].thickness_px > best_th) {
+      best_th = bars[i].thickness_px;
+      pick = i;
+    }
+  b = bars[pick];
+  // the chosen pair's rows in top, bot (else the strongest's, for the caller to see), unless it
+  // was the last one followed
+  if (pick != n_pairs - 1)
+    follow_bar(w, h, sx, halo, t, pairs[pick].a, pairs[pick].c, prof[pairs[pick].a], prof[pairs[pick].c], base_row,
+               band, gy, top, bot, thick, b);
   return true;
 }
 
