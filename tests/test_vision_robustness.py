@@ -602,6 +602,27 @@ def test_a_pen_joined_to_the_box_behind_it_is_measured_as_the_bar_it_is(backend)
 
 
 @pytest.mark.parametrize("backend", ["portable", "opencv"])
+def test_a_pen_whose_region_leaked_into_a_marble_table_is_measured_as_its_bar(backend):
+    # a felt-tip pen 1 x 11.5 cm at 0.50 m on a textured ground (study seed), grey cap and blue
+    # barrel: the cap's outline is faint against the pale marble, and in some frames the region
+    # leaks through it and spreads around the pen (2.2 x 13-15 cm, the lateral medium grasp).
+    # The pen's own edges stop at its ends: a region thicker than the bar and 1.1 to 1.5 times as
+    # long is the bar with the ground around it. A region hardly longer than the bar is left alone.
+    trial = _study_frames("Felt-tip pen 1", 0.50, "textured", seed=1211108328, n=10)
+    v, off, pairs = _with_and_without_bar(trial, backend)
+    leaked = 0
+    for m, b in pairs:
+        assert m.found and b.found
+        if b.short_m > 0.018 and b.long_m > 0.125:
+            leaked += 1
+            assert m.short_m < 0.012 and 0.105 < m.long_m < 0.12
+        else:
+            assert (m.short_m, m.long_m) == (b.short_m, b.long_m)
+    assert leaked >= 3
+    assert _grasp_of(v, trial) == "LS"
+
+
+@pytest.mark.parametrize("backend", ["portable", "opencv"])
 def test_a_compact_object_on_a_check_cloth_is_not_taken_for_a_bar(backend):
     # a Lego brick 3 x 5.5 cm at 0.30 m on a textured ground (study seed): the cloth's lines can
     # carry its top and bottom edges on beyond its sides into a bar (at the ranger's readings, 14

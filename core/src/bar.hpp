@@ -46,6 +46,9 @@ constexpr double kBarAgree = 0.25;         ///< a region this close to the bar's
 constexpr double kBarFragment = 1.0 / 3.0;  ///< a bar shorter than this of its region is a strip within it
 constexpr double kBarThicker = 3.5;        ///< a region this much thicker than the bar ...
 constexpr double kBarLonger = 2.0;         ///< ... and this much longer holds another object
+constexpr float kBarProfileNoise = 3.0f;   ///< a profile's peak stands this many times above its median
+constexpr double kBarLeakLonger = 1.1;     ///< on a textured ground a thicker region this much longer than the bar ...
+constexpr double kBarLeakLongest = 1.5;    ///< ... and not this much is the bar with the ground leaked in around it
 
 /// The vertical colour gradient's magnitude at an interior pixel (1 <= x <= w-2, 1 <= y <= h-2):
 /// the y half of grad2_at, square-rooted.
@@ -159,15 +162,16 @@ void follow_bar(int w, int h, float sx, float halo, float t, int a, int c, float
 }
 
 /// The bar through the spot at (sx, sy), radius spot_r, edge threshold t, in a w x h frame
-/// (see the header's comment). `gy(x, y)`: grad_y_at for interior pixels. `tmax_px`: the
+/// (see the header's comment; t_floor: the threshold on a plain ground, the profile's threshold
+/// lies between the two). `gy(x, y)`: grad_y_at for interior pixels. `tmax_px`: the
 /// thickest bar [px] at the target's depth; base row and band: base_row_band(). Scratch:
 /// `prof` holds h floats, `top` and `bot` w floats each (the edges' subpixel rows per column,
 /// -1 where not followed), `thick` w floats. Of the kBarTries strongest pairs of edges, the
 /// one whose accepted bar is longest, else the strongest pair's bar (b.accepted false); false
 /// when there is no pair of edges around the spot.
 template <class Gy>
-bool find_bar(int w, int h, float sx, float sy, float spot_r, float t, int tmax_px, double base_row, double band,
-              Gy&& gy, float* prof, float* top, float* bot, float* thick, Bar& b) noexcept {
+bool find_bar(int w, int h, float sx, float sy, float spot_r, float t, float t_floor, int tmax_px, double base_row,
+              double band, Gy&& gy, float* prof, float* top, float* bot, float* thick, Bar& b) noexcept {
   b = Bar{};
   if (w < 8 || h < 8 || !(t > 0.0f) || tmax_px < kBarMinSepPx) return false;
   const int isx = static_cast<int>(std::lround(sx)), isy = static_cast<int>(std::lround(sy));
@@ -185,6 +189,18 @@ bool find_bar(int w, int h, float sx, float sy, float spot_r, float t, int tmax_
   }
   if (n_cols < 4) return false;
   for (int y = ylo; y <= yhi; ++y) prof[y] /= static_cast<float>(n_cols);
+  // the profile's threshold: the mean over the columns averages a texture's short edges down to
+  // its level, where a long edge keeps its strength; a texture that raised the edge map's
+  // threshold over the pen's outline does not raise the profile's so far (kBarProfileNoise
+  // times its median row, not under t_floor nor over t)
+  float tp = t;
+  if (t > t_floor) {
+    const int n = yhi - ylo + 1, step = (n + w - 1) / w;  // thick holds w floats
+    int k = 0;
+    for (int y = ylo; y <= yhi; y += step) thick[k++] = prof[y];
+    std::nth_element(thick, thick + k / 2, thick + k);
+    tp = std::min(t, std::max(t_floor, kBarProfileNoise * thick[k / 2]));
+  }
   // the pairs of peaks above the threshold around the spot's row, the strongest first (by the
   // weaker of the two): the pen's outline, or the lines of a striped cloth running across the
   // view beside it (their bar reaches the border), or a highlight along the pen
@@ -192,7 +208,7 @@ bool find_bar(int w, int h, float sx, float sy, float spot_r, float t, int tmax_
   Pair pairs[kBarTries];
   int n_pairs = 0;
   auto is_peak = [&](int y) {
-    return y > ylo && y < yhi && prof[y] > t && prof[y] >= prof[y - 1] && prof[y] > prof[y + 1];
+    return y > ylo && y < yhi && prof[y] > tp && prof[y] >= prof[y - 1] && prof[y] > prof[y + 1];
   };
   const int reach = 1 + static_cast<int>(spot_r);  // the spot's centre may sit just outside the bar
   for (int y0 = ylo + 1; y0 <= std::min(yhi - 1, isy + reach); ++y0) {
@@ -259,7 +275,11 @@ inline void bar_rows(const Bar& b, const float* top, const float* bot, int w, in
 /// its floor). A bar replaces a region that failed or runs into the frame border, and an
 /// elongated one (a lying pen's region) thinner than the bar (one strip of its shading) or
 /// both much thicker and much longer (the box behind joined to its outline: 4.7 times as thick,
-/// 2.5 times as long). A region thicker than the bar but not so is the pen, and the bar a pair
+/// 2.5 times as long), or on a textured ground thicker and somewhat longer, kBarLeakLonger to
+/// kBarLeakLongest times (the ground leaked in around the pen through the faint outline of its
+/// pale cap, on marble or wood: twice as thick, a third longer; the bar's ends are the pen's,
+/// where its outline stops, the region's are the leak's). A region thicker than the bar but not
+/// so is the pen, and the bar a pair
 /// of edges within it: the shading of a marker 2.5 cm thick whose top outline fades along its
 /// white cap, a highlight's strip along a pen (2.5 times thinner, a sixth of its length), a pen
 /// box's lid (texture joined to a pen's outline on a check cloth is left to the region's own
@@ -278,7 +298,9 @@ inline bool bar_replaces(const Bar& b, bool found, bool truncated, double short_
   if (!found || truncated) return true;
   const double len = static_cast<double>(b.x1 - b.x0 + 1), th = b.thickness_px;
   if (len < kBarFragment * long_px) return false;
-  if (short_px > (1.0 + kBarAgree) * th) return short_px >= kBarThicker * th && long_px >= kBarLonger * len;
+  if (short_px > (1.0 + kBarAgree) * th)
+    return (short_px >= kBarThicker * th && long_px >= kBarLonger * len) ||
+           (!plain_ground && long_px >= kBarLeakLonger * len && long_px <= kBarLeakLongest * len);
   if (short_px < (1.0 - kBarAgree) * th) return true;
   return plain_ground && len > long_px;
 }

@@ -1526,8 +1526,8 @@ void PortableVision::measure_bar(const ImageView& f, const LaserSpot& spot, floa
   float* top = prof_ + h;
   float* bot = top + w;
   detail::Bar b;
-  detail::find_bar(w, h, spot.x, spot.y, laser_spot_radius(spot), threshold, tmax, row, band,
-                   [&](int x, int y) { return detail::grad_y_at(f, x, y); }, prof_, top, bot, bot + w, b);
+  detail::find_bar(w, h, spot.x, spot.y, laser_spot_radius(spot), threshold, cfg_.edge_threshold_min, tmax, row,
+                   band, [&](int x, int y) { return detail::grad_y_at(f, x, y); }, prof_, top, bot, bot + w, b);
   if (!detail::bar_replaces(b, m.found, m.truncated, m.short_px, m.long_px, threshold <= cfg_.edge_threshold_min)) return;
   // the bar's pixels, edge bands included, into work_a_ (columns not followed: the last followed)
   const std::size_t n = static_cast<std::size_t>(cur_words_) * h;

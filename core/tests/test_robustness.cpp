@@ -751,7 +751,7 @@ struct BarRun {
   bool found = false;
   std::vector<float> top, bot;
 };
-BarRun run_bar(const std::vector<HEdge>& es, float sx, float sy, float noise = 10.0f) {
+BarRun run_bar(const std::vector<HEdge>& es, float sx, float sy, float noise = 10.0f, float t = 40.0f) {
   const int w = 640, h = 480;
   double row = 0.0, band = 0.0;
   cvs::detail::base_row_band(554.3, 239.5, 0.08, 0.5, row, band);  // row 328, band 33
@@ -759,7 +759,7 @@ BarRun run_bar(const std::vector<HEdge>& es, float sx, float sy, float noise = 1
   BarRun r;
   r.top.assign(w, 0.0f);
   r.bot.assign(w, 0.0f);
-  r.found = cvs::detail::find_bar(w, h, sx, sy, 3.0f, 40.0f, 41, row, band,
+  r.found = cvs::detail::find_bar(w, h, sx, sy, 3.0f, t, 40.0f, 41, row, band,
                                   [&](int x, int y) { return edge_field(es, x, y, noise); }, prof.data(),
                                   r.top.data(), r.bot.data(), thick.data(), r.b);
   return r;
@@ -809,6 +809,22 @@ TEST_CASE("bar: the spot on the pen's top edge, a colour change along it, a gap 
   CHECK(r.b.thickness_px == doctest::Approx(12.0f));
 }
 
+TEST_CASE("bar: a texture that raised the edge threshold over the pen's outline does not hide it") {
+  // the edge map's threshold at 150 (a busy cloth), the pen's outline at 100 and 120: in the
+  // profile, the mean over the columns, the cloth stands at its own level (10), so the outline
+  // stands out of it; a cloth as strong as the outline everywhere (60) leaves the threshold at 150
+  const std::vector<HEdge> pen = {{200, 400, 300, 100.0f}, {200, 400, 312, 120.0f}};
+  const BarRun r = run_bar(pen, 330.0f, 306.0f, 10.0f, 150.0f);
+  REQUIRE(r.found);
+  CHECK(r.b.accepted);
+  CHECK(r.b.x0 == 200);
+  CHECK(r.b.x1 == 400);
+  CHECK(r.b.thickness_px == doctest::Approx(12.0f));
+  CHECK_FALSE(run_bar(pen, 330.0f, 306.0f, 60.0f, 150.0f).found);
+  // on a plain ground (the threshold at its floor) nothing changes
+  CHECK(run_bar(pen, 330.0f, 306.0f, 10.0f, 40.0f).b.accepted);
+}
+
 TEST_CASE("bar: a band above the table, a short bar, a bar cut by the border are not targets") {
   // a label band on a bottle: its lower edge 80 rows above the base row
   const BarRun label = run_bar({{200, 400, 236, 100.0f}, {200, 400, 248, 100.0f}}, 300.0f, 242.0f);
@@ -850,6 +866,12 @@ TEST_CASE("bar: it replaces a region that failed, a pen's region of another thic
   CHECK(bar_replaces(b, true, false, 13.0, 140.0, true));
   CHECK_FALSE(bar_replaces(b, true, false, 13.0, 210.0, true));
   CHECK_FALSE(bar_replaces(b, true, false, 13.0, 140.0, false));
+  // thicker and a fifth longer: on a textured ground the ground leaked in around the pen, on a
+  // plain one the pen with what lies on it; twice as long on either: another object's
+  CHECK(bar_replaces(b, true, false, 26.0, 240.0, false));
+  CHECK_FALSE(bar_replaces(b, true, false, 26.0, 240.0, true));
+  CHECK_FALSE(bar_replaces(b, true, false, 26.0, 212.0, false));  // hardly longer: the pen's shading
+  CHECK_FALSE(bar_replaces(b, true, false, 26.0, 320.0, false));
   b.accepted = false;
   CHECK_FALSE(bar_replaces(b, false, false, 0.0, 0.0, true));
 }

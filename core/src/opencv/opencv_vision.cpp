@@ -887,8 +887,9 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   float* top = bar_buf_.data() + h;
   float* bot = top + w;
   detail::Bar b;
-  detail::find_bar(w, h, spot.x, spot.y, laser_spot_radius(spot), threshold, tmax, row, band,
-                   [&](int x, int y) { return detail::grad_y_at(f, x, y); }, bar_buf_.data(), top, bot, bot + w, b);
+  detail::find_bar(w, h, spot.x, spot.y, laser_spot_radius(spot), threshold, cfg_.edge_threshold_min, tmax, row,
+                   band, [&](int x, int y) { return detail::grad_y_at(f, x, y); }, bar_buf_.data(), top, bot, bot + w,
+                   b);
   if (!detail::bar_replaces(b, res.found, res.truncated, res.short_px, res.long_px, threshold <= cfg_.edge_threshold_min))
     return res;
   cv::Mat bar = cv::Mat::zeros(h, w, CV_8U);
