@@ -623,6 +623,41 @@ def test_a_pen_whose_region_leaked_into_a_marble_table_is_measured_as_its_bar(ba
 
 
 @pytest.mark.parametrize("backend", ["portable", "opencv"])
+def test_a_sliver_of_a_pens_edge_under_the_spot_gives_way_to_the_pen(backend):
+    # a pen 1 x 13 cm at 0.30 m on marble (study seed), the spot aimed at its bottom edge: the
+    # region under it is a sliver of the edge band, 1-2.5 cm long and compact (the 2-digit
+    # grasp). The pen's two edges stop at both its ends, and the sliver is thinner than the bar
+    # they make: the bar is the target. (The cloth's lines beside a rubber go on past their ends.)
+    trial = _study_frames("Pen", 0.30, "textured", seed=1564466707, n=10)
+    v, off, pairs = _with_and_without_bar(trial, backend)
+    sliver = 0
+    for m, b in pairs:
+        assert m.found and b.found
+        if b.long_m < 0.03 and m.long_m > b.long_m + 1e-6:
+            sliver += 1
+            assert m.short_m < 0.012 and 0.12 < m.long_m < 0.135
+    assert sliver >= 4
+    assert _grasp_of(v, trial) == "LS"
+    assert _grasp_of(off, trial) == "B"
+
+
+@pytest.mark.parametrize("backend", ["portable", "opencv"])
+def test_a_strip_of_the_cloth_joined_under_a_cylinder_is_not_its_base(backend):
+    # a cylinder 10 x 18 cm at 0.30 m on a check cloth (study seed): in most frames a column of
+    # the cloth 40 px wide, under its 160, joins its region below its base. Taken for the base,
+    # its lowest row would put the target at 0.20 m and overrule the right distance (5.8 cm,
+    # the palmar small grasp); the base is the lowest row a third as wide as the region's widest.
+    trial = _study_frames("Cylinder 10x18", 0.30, "textured", seed=478388671, n=10)
+    v = cvs.Vision(CAM, config={"vision": {"camera_height_m": sim.Rig().camera_height_m}}, backend=backend)
+    for f in trial.frames:
+        m = v.measure(f.image, f.truth.distance_m)
+        assert m.found and not m.distance_from_image
+        assert m.distance_m == pytest.approx(f.truth.distance_m)
+        assert m.short_m > 0.085
+    assert _grasp_of(v, trial) == "PL"
+
+
+@pytest.mark.parametrize("backend", ["portable", "opencv"])
 def test_a_compact_object_on_a_check_cloth_is_not_taken_for_a_bar(backend):
     # a Lego brick 3 x 5.5 cm at 0.30 m on a textured ground (study seed): the cloth's lines can
     # carry its top and bottom edges on beyond its sides into a bar (at the ranger's readings, 14

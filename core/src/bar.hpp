@@ -70,6 +70,7 @@ struct Bar {
   float thickness_px = 0.0f;  ///< median distance between the edges
   float base_row = 0.0f;      ///< median row of the bottom edge
   bool accepted = false;      ///< elongated, within the frame, on the table
+  bool clean_ends = false;    ///< neither edge goes on past either end (kBarRunOnPx columns)
 };
 
 /// The edge's row near `y` in column x: the strongest of y - 1, y, y + 1 (interior rows only).
@@ -109,6 +110,7 @@ void follow_bar(int w, int h, float sx, float halo, float t, int a, int c, float
   // both edges followed outwards from the spot's column, across the halo
   int ends[2] = {isx, isx};
   bool run_on = false;
+  bool clean = true;  // past each end a column where neither edge goes on
   for (int side = 0; side < 2; ++side) {
     const int step = side == 0 ? -1 : 1;
     int yt = a, yb = c, miss = 0, last = isx;
@@ -132,7 +134,7 @@ void follow_bar(int w, int h, float sx, float halo, float t, int a, int c, float
     ends[side] = last;
     // one edge running on past the end where the other stopped: a line of the ground's, not the
     // bar's outline (a cloth's line and the pen's bottom edge make a bar as long as the pen)
-    int alone = 0;
+    int alone = 0, going_on = 0;
     for (int j = 1; j <= kBarRunOnPx; ++j) {
       const int x = last + j * step;
       if (x < 1 || x > w - 2) break;
@@ -140,8 +142,10 @@ void follow_bar(int w, int h, float sx, float halo, float t, int a, int c, float
       follow_row(gy, x, yt, h, gt);
       follow_row(gy, x, yb, h, gb);
       alone += (gt >= ka) != (gb >= kc);
+      going_on += (gt >= ka) || (gb >= kc);
     }
     if (alone == kBarRunOnPx) run_on = true;
+    if (going_on == kBarRunOnPx) clean = false;
   }
   b.x0 = ends[0];
   b.x1 = ends[1];
@@ -159,6 +163,7 @@ void follow_bar(int w, int h, float sx, float halo, float t, int a, int c, float
   const double len = static_cast<double>(b.x1 - b.x0 + 1);
   b.accepted = len >= kBarMinElongation * b.thickness_px && std::fabs(b.base_row - base_row) <= band &&
                b.x0 > 1 && b.x1 < w - 2 && !run_on;
+  b.clean_ends = clean;
 }
 
 /// The bar through the spot at (sx, sy), radius spot_r, edge threshold t, in a w x h frame
@@ -285,18 +290,28 @@ inline void bar_rows(const Bar& b, const float* top, const float* bot, int w, in
 /// box's lid (texture joined to a pen's outline on a check cloth is left to the region's own
 /// stages). Nor does a bar a third as long as its region replace it.
 /// A compact region is a compact object (a brick, a
-/// rubber on a check cloth, whose edges the cloth's lines carry on into a bar). One as thick as
+/// rubber on a check cloth, whose edges the cloth's lines carry on into a bar), unless it is
+/// thinner than a bar whose edges both stop at its ends (clean_ends): a sliver of the pen's edge
+/// band under a spot aimed at its bottom edge (0.5 x 1.5 cm of a pen 1 x 13 on marble); the
+/// cloth's lines beside a rubber go on past the ends of the bar they make. One as thick as
 /// the bar stands on a textured ground, where a bar longer than the region can run on along the
 /// cloth's lines; on a plain ground the longer of the two is the target (one colour of a
 /// two-coloured pen is a region of its own). region_compact: no bar is sought for such a region.
 inline bool region_compact(bool found, bool truncated, double short_px, double long_px) noexcept {
   return found && !truncated && long_px < kBarRegionElongation * short_px;
 }
+/// Whether a bar is sought for the region: not for a compact one too thick to be a sliver of
+/// the thickest bar (tmax_px).
+inline bool bar_sought(bool found, bool truncated, double short_px, double long_px, int tmax_px) noexcept {
+  return !region_compact(found, truncated, short_px, long_px) || short_px < (1.0 - kBarAgree) * tmax_px;
+}
 inline bool bar_replaces(const Bar& b, bool found, bool truncated, double short_px, double long_px,
                          bool plain_ground) noexcept {
-  if (!b.accepted || region_compact(found, truncated, short_px, long_px)) return false;
-  if (!found || truncated) return true;
+  if (!b.accepted) return false;
   const double len = static_cast<double>(b.x1 - b.x0 + 1), th = b.thickness_px;
+  if (region_compact(found, truncated, short_px, long_px))
+    return b.clean_ends && short_px < (1.0 - kBarAgree) * th;
+  if (!found || truncated) return true;
   if (len < kBarFragment * long_px) return false;
   if (short_px > (1.0 + kBarAgree) * th)
     return (short_px >= kBarThicker * th && long_px >= kBarLonger * len) ||

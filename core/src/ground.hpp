@@ -38,6 +38,24 @@ constexpr double kBaseWidening = 2.0;     ///< the table's rows are this much wi
 constexpr int kBaseAboveRows = 3;         ///< ... or than the row this far above (a blurred base widens over a row or two)
 constexpr int kBaseSpotRows = 2;          ///< the region's width at the spot: its widest row within this of the spot's
 
+constexpr double kBaseMinWidth = 1.0 / 3.0;  ///< the base's row holds this fraction of the region's widest row
+
+/// The row of the region's base, for the check of the ranger's distance against the table
+/// (checked_depth): its lowest row holding at least kBaseMinWidth of the pixels of its widest
+/// row. A strip of the table joined under the target through a gap in its lower outline (a
+/// check cloth's column under a cylinder, 40 px wide under its 160) or a sliver of its shadow is
+/// not where it stands; its base is as wide as the target, or nearly (an ellipse's lowest rows,
+/// a ball's, narrow to a third of the widest over a twentieth of its radius).
+/// `count(y)`: the region's pixels in row y, for rows y0..y1 (y0 <= y1).
+template <class Count>
+int base_row_of(Count&& count, int y0, int y1) {
+  double widest = 0.0;
+  for (int y = y0; y <= y1; ++y) widest = std::max(widest, static_cast<double>(count(y)));
+  for (int y = y1; y > y0; --y)
+    if (static_cast<double>(count(y)) >= kBaseMinWidth * widest) return y;
+  return y0;
+}
+
 /// The row of the target's base for a target at depth `depth_m` [m] seen by a lens `height_m`
 /// above the table (fy, cy: the camera's), and the band's half-width around it [rows].
 inline void base_row_band(double fy, double cy, double height_m, double depth_m, double& row, double& band) {

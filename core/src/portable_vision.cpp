@@ -1041,10 +1041,14 @@ void PortableVision::measure_target(const ImageView& f, std::int32_t root, float
   // moments of the region from its runs (closed forms per run)
   double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
   bool truncated = false;
-  int bottom_row = -1;
+  int bottom_row = -1, top_row = h;
+  float* row_px = prof_;  // the region's pixels per row, for its base (detail::base_row_of)
+  for (int y = 0; y < h; ++y) row_px[y] = 0.0f;
   for (std::int32_t i = 0; i < n_runs_; ++i) {
     const Run& r = runs_[i];
     if (r.parent != root) continue;
+    row_px[r.y] += static_cast<float>(r.x1 - r.x0 + 1);
+    if (r.y < top_row) top_row = r.y;
     const double a = r.x0, b = r.x1, y = r.y;
     const double k = b - a + 1.0;
     const double s1 = 0.5 * k * (a + b);
@@ -1055,6 +1059,7 @@ void PortableVision::measure_target(const ImageView& f, std::int32_t root, float
   }
   m.area_px = static_cast<std::int32_t>(n);
   if (n < cfg_.min_region_px) { m.reason = Reason::RegionTooSmall; return; }
+  const int base_row = detail::base_row_of([&](int y) { return row_px[y]; }, top_row, bottom_row);
   if (n > cfg_.max_region_fraction * static_cast<double>(w) * h) { m.reason = Reason::RegionTooLarge; return; }
   Eigen::Vector2d u, v;
   double mx = 0, my = 0;
@@ -1344,7 +1349,7 @@ void PortableVision::measure_target(const ImageView& f, std::int32_t root, float
           ? range_to_depth(cam_, cfg_.ranger_x_m, cfg_.ranger_y_m, cfg_.ranger_z_m, distance_m, m.centroid_x, m.centroid_y)
           : distance_m;
   // the base on the table overrules a distance far beyond its depth
-  const float depth_m = checked_depth(cam_, cfg_, range_depth_m, bottom_row, truncated, m.distance_from_image);
+  const float depth_m = checked_depth(cam_, cfg_, range_depth_m, base_row, truncated, m.distance_from_image);
   m.distance_m = depth_m;
   m.long_m = extent_to_metres(cam_, m.long_px, static_cast<float>(u.x()), static_cast<float>(u.y()), depth_m);
   m.short_m = extent_to_metres(cam_, m.short_px, static_cast<float>(v.x()), static_cast<float>(v.y()), depth_m);
@@ -1518,11 +1523,11 @@ void PortableVision::measure_bar(const ImageView& f, const LaserSpot& spot, floa
   // A target lying across the view, followed along its outline (core/src/bar.hpp): a bar resting
   // on the table measures the target in place of a region that does not (detail::bar_replaces),
   // as a region of its own.
-  if (detail::region_compact(m.found, m.truncated, m.short_px, m.long_px)) return;
   const int w = f.width, h = f.height;
+  const int tmax = static_cast<int>(cam_.fy * detail::kBarMaxThickM / distance_m) + 2;
+  if (!detail::bar_sought(m.found, m.truncated, m.short_px, m.long_px, tmax)) return;
   double row = 0.0, band = 0.0;
   detail::base_row_band(cam_.fy, cam_.cy, cfg_.camera_height_m, distance_m, row, band);
-  const int tmax = static_cast<int>(cam_.fy * detail::kBarMaxThickM / distance_m) + 2;
   float* top = prof_ + h;
   float* bot = top + w;
   detail::Bar b;

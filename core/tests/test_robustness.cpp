@@ -635,6 +635,23 @@ TEST_CASE("base check: the row of the target's base overrules a distance far bey
   CHECK(cfg.validate() != cvs::Status::Ok);
 }
 
+TEST_CASE("base row: a strip of the table joined under the target is not its base") {
+  // a cylinder 160 px wide over rows 100..300, its elliptical base narrowing over its last rows,
+  // and a strip of a check cloth 40 px wide joined under it down to row 380
+  auto cyl = [](int y) -> int {
+    if (y <= 290) return 160;
+    if (y <= 300) return 160 - 12 * (y - 290);  // 148 .. 40
+    return y <= 380 ? 40 : 0;
+  };
+  CHECK(cvs::detail::base_row_of(cyl, 100, 380) == 298);  // the last row with 160 / 3 px or more (64)
+  // the strip wider than a third of the widest: the region's lowest row, as before
+  auto wide = [&](int y) { return y > 300 ? 60 : cyl(y); };
+  CHECK(cvs::detail::base_row_of(wide, 100, 380) == 380);
+  // a box: its lowest row is its base; a single row
+  CHECK(cvs::detail::base_row_of([](int) { return 50; }, 200, 260) == 260);
+  CHECK(cvs::detail::base_row_of([](int) { return 50; }, 200, 200) == 200);
+}
+
 TEST_CASE("thin part: the shortest chord through the spot, the opening wider than it, an elongated piece") {
   // a bar 12 px thick (rows 100..111) and 80 long (x 20..99), the spot at (50, 105)
   auto bar = [](int x, int y) { return x >= 20 && x <= 99 && y >= 100 && y <= 111; };
@@ -782,6 +799,7 @@ TEST_CASE("bar: a pen lying on the table is followed along both edges to its end
   CHECK(r.b.base_row == doctest::Approx(312.0f));
   CHECK(r.top[250] == doctest::Approx(300.0f));
   CHECK(r.top[330] == -1.0f);  // the spot's halo: not followed
+  CHECK(r.b.clean_ends);       // past its ends the table: neither edge goes on
   // the region handed to the measurement: a pixel beyond each edge and each end, the halo filled
   int cols = 0, y0_min = 480, y1_max = -1, halo_rows = 0;
   cvs::detail::bar_rows(r.b, r.top.data(), r.bot.data(), 640, 480, [&](int x, int y0, int y1) {
@@ -825,6 +843,20 @@ TEST_CASE("bar: a texture that raised the edge threshold over the pen's outline 
   CHECK(run_bar(pen, 330.0f, 306.0f, 10.0f, 40.0f).b.accepted);
 }
 
+TEST_CASE("bar: two lines of the ground that break off together have no clean ends") {
+  // the table's far edge across the whole view (row 300) and a cloth's line 12 px below it that
+  // fades for two columns at 198-199 and 340-341: a bar from 200 to 339, its edges going on past
+  // both ends (the spot on a rubber between them)
+  const std::vector<HEdge> lines = {{0, 639, 300, 120.0f}, {0, 197, 312, 120.0f}, {200, 339, 312, 120.0f},
+                                    {342, 639, 312, 120.0f}};
+  const BarRun r = run_bar(lines, 300.0f, 306.0f);
+  REQUIRE(r.found);
+  CHECK(r.b.accepted);
+  CHECK(r.b.x0 == 200);
+  CHECK(r.b.x1 == 339);
+  CHECK_FALSE(r.b.clean_ends);
+}
+
 TEST_CASE("bar: a band above the table, a short bar, a bar cut by the border are not targets") {
   // a label band on a bottle: its lower edge 80 rows above the base row
   const BarRun label = run_bar({{200, 400, 236, 100.0f}, {200, 400, 248, 100.0f}}, 300.0f, 242.0f);
@@ -855,6 +887,11 @@ TEST_CASE("bar: it replaces a region that failed, a pen's region of another thic
   CHECK(bar_replaces(b, false, false, 0.0, 0.0, true));     // no region
   CHECK(bar_replaces(b, true, true, 120.0, 300.0, false));  // a region leaked to the border
   CHECK_FALSE(bar_replaces(b, true, false, 36.0, 66.0, false));  // a compact region: a brick, a rubber
+  CHECK_FALSE(bar_replaces(b, true, false, 5.0, 12.0, false));   // ... a sliver under the spot, but the
+  b.clean_ends = true;                                            // bar's lines go on past its ends
+  CHECK(bar_replaces(b, true, false, 5.0, 12.0, false));         // a sliver of the pen's edge band
+  CHECK_FALSE(bar_replaces(b, true, false, 36.0, 66.0, false));  // as thick as the bar or more: itself
+  CHECK_FALSE(bar_replaces(b, true, false, 10.0, 12.0, false));
   CHECK(bar_replaces(b, true, false, 50.0, 410.0, true));   // the box behind joined to the pen
   CHECK_FALSE(bar_replaces(b, true, false, 30.0, 1300.0, true));  // a highlight's strip along the pen
   CHECK_FALSE(bar_replaces(b, true, false, 39.0, 440.0, false));  // a pen box's lid

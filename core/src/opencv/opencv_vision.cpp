@@ -747,7 +747,9 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
           ? range_to_depth(cam_, cfg_.ranger_x_m, cfg_.ranger_y_m, cfg_.ranger_z_m, distance_m, m.centroid_x, m.centroid_y)
           : distance_m;
   // the base on the table overrules a distance far beyond its depth
-  const float depth_m = checked_depth(cam_, cfg_, range_depth_m, by + bh - 1, m.truncated, m.distance_from_image);
+  const int base_row =
+      detail::base_row_of([&](int y) { return cv::countNonZero(target_.row(y)); }, by, by + bh - 1);
+  const float depth_m = checked_depth(cam_, cfg_, range_depth_m, base_row, m.truncated, m.distance_from_image);
   m.distance_m = depth_m;
   m.long_m = extent_to_metres(cam_, m.long_px, static_cast<float>(ux), static_cast<float>(uy), depth_m);
   m.short_m = extent_to_metres(cam_, m.short_px, static_cast<float>(vx), static_cast<float>(vy), depth_m);
@@ -878,11 +880,11 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   };
   const Measurement res = region();
   if (!(spot.found && cfg_.bar_tracking && cfg_.camera_height_m > 0.0f)) return res;
-  if (detail::region_compact(res.found, res.truncated, res.short_px, res.long_px)) return res;
   // the portable backend's measure_bar (core/src/bar.hpp)
+  const int tmax = static_cast<int>(cam_.fy * detail::kBarMaxThickM / distance_m) + 2;
+  if (!detail::bar_sought(res.found, res.truncated, res.short_px, res.long_px, tmax)) return res;
   double row = 0.0, band = 0.0;
   detail::base_row_band(cam_.fy, cam_.cy, cfg_.camera_height_m, distance_m, row, band);
-  const int tmax = static_cast<int>(cam_.fy * detail::kBarMaxThickM / distance_m) + 2;
   bar_buf_.resize(static_cast<std::size_t>(h) + 3u * static_cast<std::size_t>(w));
   float* top = bar_buf_.data() + h;
   float* bot = top + w;
