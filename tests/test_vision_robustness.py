@@ -646,14 +646,21 @@ def test_a_strip_of_the_cloth_joined_under_a_cylinder_is_not_its_base(backend):
     # a cylinder 10 x 18 cm at 0.30 m on a check cloth (study seed): in most frames a column of
     # the cloth 40 px wide, under its 160, joins its region below its base. Taken for the base,
     # its lowest row would put the target at 0.20 m and overrule the right distance (5.8 cm,
-    # the palmar small grasp); the base is the lowest row a third as wide as the region's widest.
+    # the palmar small grasp), and its narrow rows would hide the straight sides and the sagging
+    # base of a round object, whose S the pinhole at its front surface gives short (8.8 cm). The
+    # base is the lowest row a third as wide as the region's widest; the strip is left out of both.
     trial = _study_frames("Cylinder 10x18", 0.30, "textured", seed=478388671, n=10)
     v = cvs.Vision(CAM, config={"vision": {"camera_height_m": sim.Rig().camera_height_m}}, backend=backend)
+    corrected = 0
     for f in trial.frames:
         m = v.measure(f.image, f.truth.distance_m)
         assert m.found and not m.distance_from_image
         assert m.distance_m == pytest.approx(f.truth.distance_m)
         assert m.short_m > 0.085
+        if m.long_m > 0.2:  # the strip joined
+            corrected += 1
+            assert m.depth_factor > 1.1 and 0.095 < m.short_m < 0.112
+    assert corrected >= 6
     assert _grasp_of(v, trial) == "PL"
 
 

@@ -39,6 +39,7 @@ constexpr int kBaseAboveRows = 3;         ///< ... or than the row this far abov
 constexpr int kBaseSpotRows = 2;          ///< the region's width at the spot: its widest row within this of the spot's
 
 constexpr double kBaseMinWidth = 1.0 / 3.0;  ///< the base's row holds this fraction of the region's widest row
+constexpr int kBaseArcRows = 3;  ///< rows below base_row_of that are still the base's arc (the round-object probe's)
 
 /// The row of the region's base, for the check of the ranger's distance against the table
 /// (checked_depth): its lowest row holding at least kBaseMinWidth of the pixels of its widest
@@ -46,6 +47,8 @@ constexpr double kBaseMinWidth = 1.0 / 3.0;  ///< the base's row holds this frac
 /// check cloth's column under a cylinder, 40 px wide under its 160) or a sliver of its shadow is
 /// not where it stands; its base is as wide as the target, or nearly (an ellipse's lowest rows,
 /// a ball's, narrow to a third of the widest over a twentieth of its radius).
+/// The outline probe of the round-object correction (the sag of the base arc, the straight
+/// sides) looks no lower than kBaseArcRows below it, past the arc's narrowest rows.
 /// `count(y)`: the region's pixels in row y, for rows y0..y1 (y0 <= y1).
 template <class Count>
 int base_row_of(Count&& count, int y0, int y1) {

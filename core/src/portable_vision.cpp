@@ -1360,9 +1360,10 @@ void PortableVision::measure_target(const ImageView& f, std::int32_t root, float
   const float xs[3] = {pr.centre_x, pr.centre_x - 0.7f * pr.half_width, pr.centre_x + 0.7f * pr.half_width};
   int bottom[3] = {-1, -1, -1};
   int top_y = h, bottom_y = -1;
+  const int lowest = std::min(bottom_row, base_row + detail::kBaseArcRows);  // not a strip of the table below
   for (std::int32_t i = 0; i < n_runs_; ++i) {
     const Run& r = runs_[i];
-    if (r.parent != root) continue;
+    if (r.parent != root || r.y > lowest) continue;
     top_y = std::min(top_y, static_cast<int>(r.y));
     bottom_y = std::max(bottom_y, static_cast<int>(r.y));
     for (int k = 0; k < 3; ++k) {

@@ -750,6 +750,7 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
   const int base_row =
       detail::base_row_of([&](int y) { return cv::countNonZero(target_.row(y)); }, by, by + bh - 1);
   const float depth_m = checked_depth(cam_, cfg_, range_depth_m, base_row, m.truncated, m.distance_from_image);
+  const int lowest = std::min(by + bh - 1, base_row + detail::kBaseArcRows);  // not a strip of the table below
   m.distance_m = depth_m;
   m.long_m = extent_to_metres(cam_, m.long_px, static_cast<float>(ux), static_cast<float>(uy), depth_m);
   m.short_m = extent_to_metres(cam_, m.short_px, static_cast<float>(vx), static_cast<float>(vy), depth_m);
@@ -763,11 +764,11 @@ Measurement OpenCvVision::run(const ImageView& f, float distance_m, const AimPoi
     const int xk = static_cast<int>(std::lround(xs[k]));
     *outs[k] = -1.0f;
     if (xk < 0 || xk >= w) continue;
-    for (int y = h - 1; y >= 0; --y)
+    for (int y = lowest; y >= 0; --y)
       if (target_.at<std::uint8_t>(y, xk)) { *outs[k] = static_cast<float>(y); break; }
   }
   pr.top_y = by;
-  pr.bottom_y = by + bh - 1;
+  pr.bottom_y = lowest;
   auto width_at = [&](int y) {
     int lo = w, hi = -1;
     const std::uint8_t* row = target_.ptr<std::uint8_t>(y);
